@@ -431,8 +431,9 @@ def _mesh_hash(mesh: trimesh.Trimesh, params: tuple) -> str:
 class ObjectSDF:
     """Signed distance (negative inside, m) and outward normals of one rigid object, queried in torch.
 
-    Build with :meth:`from_mesh`; query with :meth:`query` (grid + exact fallback, differentiable)
-    or :meth:`query_exact` (exact everywhere, slower; for metrics). Points are in the object
+    Build with :meth:`from_mesh`; query with :meth:`query` (grid + exact fallback, differentiable),
+    :meth:`distance` (the same distances without normals, cheaper) or :meth:`query_exact` (exact
+    everywhere, slower; for metrics). Points are in the object
     (mesh) frame.
     """
 
@@ -458,8 +459,16 @@ class ObjectSDF:
         self.origin = torch.as_tensor(origin, **kw)
         self.values = torch.as_tensor(values, **kw)
         self.node_normals = torch.as_tensor(normals, **kw)
-        self._values_flat = self.values.reshape(-1)
-        self._normals_flat = self.node_normals.reshape(-1, 3)
+        # The grid as grid_sample volumes, (1, C, nx, ny, nz): grid_sample reads its sample
+        # coordinates as (x, y, z) -> (W, H, D), i.e. (iz, iy, ix) here, so queries flip xyz.
+        # Distance alone (the differentiable channel) and distance + normals (one no-grad pass).
+        self._vol_d = self.values[None, None].contiguous()
+        self._vol_n = self.node_normals.permute(3, 0, 1, 2)[None].contiguous()
+        self._vol_dn = torch.cat([self._vol_d, self._vol_n], dim=1).contiguous()
+        # Object-frame offset (m) -> grid_sample's [-1, 1] (align_corners=True: -1 and 1 are the
+        # first and last nodes), in flipped (z, y, x) order.
+        n_minus_1 = torch.as_tensor([s - 1 for s in self.shape], **kw)
+        self._to_unit = (2.0 / (self.voxel * n_minus_1)).flip(0)
         # cell id -> row in cell_cands, or -1 when the cell is interpolated.
         cells = tuple(s - 1 for s in self.shape)
         lookup = np.full(int(np.prod(cells)), -1, dtype=np.int64)
@@ -584,35 +593,66 @@ class ObjectSDF:
         ``points`` (..., 3) in the object frame, on this SDF's device. The distance is
         differentiable w.r.t. ``points``; normals are returned detached.
         """
+        return self._query(points, True, "query")
+
+    def distance(self, points: torch.Tensor) -> torch.Tensor:
+        """Signed distance (..., ) in m (negative inside), differentiable w.r.t. ``points``.
+
+        Equals ``query(points)[0]`` without the cost of the normals (for penetration terms).
+        """
+        return self._query(points, False, "distance")[0]
+
+    def _query(self, points: torch.Tensor, with_normals: bool, name: str):
         if points.shape[-1] != 3:
-            raise SDFError(f"ObjectSDF.query: points must have shape (..., 3), got {tuple(points.shape)}")
+            raise SDFError(f"ObjectSDF.{name}: points must have shape (..., 3), got {tuple(points.shape)}")
         lead = points.shape[:-1]
         p = points.reshape(-1, 3).to(self.dtype)
         pc = torch.maximum(torch.minimum(p, self.hi), self.lo)
         outside = (p - pc).norm(dim=-1)
-        u = (pc - self.origin) / self.voxel
+        # Trilinear interpolation of the nodes: one grid_sample call (mode "bilinear" is trilinear
+        # on a 5-D input). Clamping to the grid first makes padding_mode irrelevant except for
+        # float rounding at the last node, where "border" keeps the sample on the grid.
+        unit = ((pc - self.origin).flip(-1) * self._to_unit - 1.0).view(1, -1, 1, 1, 3)
+
+        def sample(vol: torch.Tensor) -> torch.Tensor:  # (C, N)
+            out = torch.nn.functional.grid_sample(vol, unit, mode="bilinear", padding_mode="border",
+                                                  align_corners=True)
+            return out.view(vol.shape[1], -1)
+
+        nrm = None
+        if not with_normals:
+            sdf = sample(self._vol_d)[0]
+        elif torch.is_grad_enabled() and unit.requires_grad:
+            # Normals are detached: sample them in a second, gradient-free call so that the
+            # backward pass only runs through the distance channel.
+            sdf = sample(self._vol_d)[0]
+            with torch.no_grad():
+                nrm = sample(self._vol_n)
+        else:
+            both = sample(self._vol_dn)
+            sdf, nrm = both[0], both[1:]
+        if nrm is not None:
+            # Channel-major (3, N): a sum of squares is ~50x faster than Tensor.norm over dim 0
+            # or over a transposed view on CPU; normals carry no gradient, so no sqrt(0) concern.
+            nrm = (nrm / (nrm * nrm).sum(0).sqrt().clamp(min=1e-12)).T
+
+        if len(self._flagged):
+            sdf, nrm = self._exact_fallback(p, pc, outside, sdf, nrm)
+        sdf = sdf + outside
+        if nrm is None:
+            return sdf.reshape(lead), None
+        return sdf.reshape(lead), nrm.reshape(*lead, 3).detach()
+
+    def _exact_fallback(self, p: torch.Tensor, pc: torch.Tensor, outside: torch.Tensor,
+                        sdf: torch.Tensor, nrm: torch.Tensor | None):
+        """Replace the interpolated values of points (N, 3) inside flagged cells (and inside the
+        grid) by exact ones. ``nrm`` None: distances only."""
         nx, ny, nz = self.shape
         cmax = torch.as_tensor([nx - 2, ny - 2, nz - 2], device=self.device)
-        i0 = torch.minimum(u.detach().floor().long().clamp(min=0), cmax)
-        t = u - i0.to(self.dtype)  # in [0, 1]; carries the gradient
+        with torch.no_grad():
+            u = (pc - self.origin) / self.voxel
+            i0 = torch.minimum(u.floor().long().clamp(min=0), cmax)
         ix, iy, iz = i0.unbind(-1)
-        base = (ix * ny + iy) * nz + iz
-        sdf = torch.zeros(len(p), dtype=self.dtype, device=self.device)
-        nrm = torch.zeros(len(p), 3, dtype=self.dtype, device=self.device)
-        tx, ty, tz = t.unbind(-1)
-        for dx in (0, 1):
-            wx = tx if dx else 1 - tx
-            for dy in (0, 1):
-                wy = ty if dy else 1 - ty
-                for dz in (0, 1):
-                    wz = tz if dz else 1 - tz
-                    w = wx * wy * wz
-                    flat = base + (dx * ny + dy) * nz + dz
-                    sdf = sdf + w * self._values_flat[flat]
-                    nrm = nrm + w.detach()[:, None] * self._normals_flat[flat]
-        nrm = nrm / nrm.norm(dim=-1, keepdim=True).clamp(min=1e-12)
-
-        # Exact fallback for points inside flagged cells (and inside the grid).
         cell = (ix * (ny - 1) + iy) * (nz - 1) + iz
         row = self._cell_row[cell]
         use = (row >= 0) & (outside == 0)
@@ -628,9 +668,9 @@ class ObjectSDF:
                     continue
                 es, en = self._exact_chunked(p[sel[b]], self._cell_cands[rows[b], :hi])
                 sdf = sdf.index_put((sel[b],), es)
-                nrm = nrm.index_put((sel[b],), en)
-        sdf = sdf + outside
-        return sdf.reshape(lead), nrm.reshape(*lead, 3).detach()
+                if nrm is not None:
+                    nrm = nrm.index_put((sel[b],), en)
+        return sdf, nrm
 
     def _exact_chunked(self, p: torch.Tensor, cand: torch.Tensor):
         chunk = max(1, _PAIR_BUDGET // cand.shape[1])

@@ -168,3 +168,119 @@ def test_default_grid_on_library_objects(class_name, sdf_cache):
     err = np.abs(got.numpy() - ref[band])
     report(f"{class_name} default grid vs exact", err)
     assert err.max() <= 5e-4
+
+
+# ---------------------------------------------------------------------------------------------
+# The grid_sample query against a plain 8-corner trilinear reference (the pre-grid_sample code).
+# ---------------------------------------------------------------------------------------------
+def trilinear_reference(sdf: ObjectSDF, points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Grid-only query by explicit corner gathers: (distance incl. the outside-the-grid term,
+    normalised interpolated normals, in-grid mask), differentiable in the distance."""
+    p = points.reshape(-1, 3)
+    lo = sdf.origin
+    hi = sdf.origin + sdf.voxel * torch.as_tensor([s - 1 for s in sdf.shape], dtype=p.dtype)
+    pc = torch.maximum(torch.minimum(p, hi), lo)
+    outside = (p - pc).norm(dim=-1)
+    u = (pc - sdf.origin) / sdf.voxel
+    nx, ny, nz = sdf.shape
+    i0 = torch.minimum(u.detach().floor().long().clamp(min=0), torch.as_tensor([nx - 2, ny - 2, nz - 2]))
+    t = u - i0.to(p.dtype)
+    vals, nrms = sdf.values.reshape(-1), sdf.node_normals.reshape(-1, 3)
+    d = torch.zeros(len(p), dtype=p.dtype)
+    n = torch.zeros(len(p), 3, dtype=p.dtype)
+    for corner in range(8):
+        off = [(corner >> 2) & 1, (corner >> 1) & 1, corner & 1]
+        w = torch.ones(len(p), dtype=p.dtype)
+        for k in range(3):
+            w = w * (t[:, k] if off[k] else 1 - t[:, k])
+        flat = ((i0[:, 0] + off[0]) * ny + i0[:, 1] + off[1]) * nz + i0[:, 2] + off[2]
+        d = d + w * vals[flat]
+        n = n + w.detach()[:, None] * nrms[flat]
+    n = n / n.norm(dim=-1, keepdim=True).clamp(min=1e-12)
+    return d + outside, n, outside == 0
+
+
+def _probe_points(mesh: trimesh.Trimesh, seed: int) -> torch.Tensor:
+    """Near-surface points, a fill of the padded bounds and points well outside the grid."""
+    rng = np.random.default_rng(seed)
+    near = near_surface_points(mesh, 1500, 0.02, seed=seed)
+    far = rng.uniform(mesh.bounds[0] - 0.12, mesh.bounds[1] + 0.12, size=(1000, 3))
+    return torch.as_tensor(np.concatenate([near, far]), dtype=torch.float32)
+
+
+def _value_and_grad(fn, points: torch.Tensor):
+    p = points.clone().requires_grad_(True)
+    out = fn(p)
+    d = out[0] if isinstance(out, tuple) else out
+    # Unequal weights, so a permuted or mis-scattered gradient cannot cancel out.
+    (d * torch.linspace(0.5, 1.5, len(d))).sum().backward()
+    return d.detach(), (out[1] if isinstance(out, tuple) else None), p.grad
+
+
+@pytest.fixture(scope="module")
+def mug_grid_sdf():
+    """A library object's grid-only SDF (exact fallback off, as the refinement config builds it)."""
+    from synmandex_envs.objects import get_object
+
+    mesh = get_object("mug_003").mesh
+    return mesh, ObjectSDF.from_mesh(mesh, resolution=24, tolerance=1.0, cache=False)
+
+
+def test_grid_query_matches_trilinear_reference(mug_grid_sdf):
+    mesh, sdf = mug_grid_sdf
+    assert sdf.n_exact_cells == 0
+    pts = _probe_points(mesh, seed=11)
+    d_ref, n_ref, g_ref = _value_and_grad(lambda p: trilinear_reference(sdf, p)[:2], pts)
+    d, n, g = _value_and_grad(sdf.query, pts)
+    assert torch.allclose(d, d_ref, atol=1e-6, rtol=0)  # m
+    assert torch.allclose(n, n_ref, atol=1e-4, rtol=0)  # normals turn fast only across kinks
+    assert torch.allclose(g, g_ref, atol=1e-4, rtol=0)  # unit-ish gradients (m/m)
+    assert not n.requires_grad and torch.allclose(n.norm(dim=-1), torch.ones(len(n)), atol=1e-5)
+    assert bool((~trilinear_reference(sdf, pts)[2]).any())  # some probes lie outside the grid
+    # Leading dims are kept, and the no-grad path (one combined sample) gives the same numbers.
+    with torch.no_grad():
+        d2, n2 = sdf.query(pts[:2400].reshape(40, 60, 3))
+    assert d2.shape == (40, 60) and n2.shape == (40, 60, 3)
+    assert torch.allclose(d2.reshape(-1), d[:2400], atol=1e-7) and torch.allclose(n2.reshape(-1, 3), n[:2400], atol=1e-6)
+
+
+def test_distance_equals_query_values_and_gradients(mug_grid_sdf):
+    mesh, sdf = mug_grid_sdf
+    pts = _probe_points(mesh, seed=12).reshape(25, -1, 3)
+    d_q, _, g_q = _value_and_grad(lambda p: sdf.query(p.reshape(-1, 3)), pts)
+    d_d, _, g_d = _value_and_grad(lambda p: sdf.distance(p.reshape(-1, 3)), pts)
+    assert torch.equal(d_q, d_d) and torch.equal(g_q, g_d)
+    assert sdf.distance(pts).shape == pts.shape[:-1]
+    with pytest.raises(SDFError):
+        sdf.distance(torch.zeros(3, 2))
+
+
+def test_exact_fallback_cells_still_exact(sdf_cache):
+    """With the exact fallback on, points in flagged cells get the exact distance; the rest the
+    trilinear reference (a library box, whose edges and corners flag cells)."""
+    from synmandex_envs.objects import get_object
+
+    mesh = get_object("box_003").mesh
+    sdf = ObjectSDF.from_mesh(mesh, resolution=24)
+    assert sdf.n_exact_cells > 0
+    pts = _probe_points(mesh, seed=13)
+    d, n, g = _value_and_grad(sdf.query, pts)
+    d_ref, n_ref, g_ref = _value_and_grad(lambda p: trilinear_reference(sdf, p)[:2], pts)
+    _, _, inside = trilinear_reference(sdf, pts)
+    u = ((pts - sdf.origin) / sdf.voxel).floor().long()
+    u = torch.minimum(u.clamp(min=0), torch.as_tensor([s - 2 for s in sdf.shape]))
+    cell = (u[:, 0] * (sdf.shape[1] - 1) + u[:, 1]) * (sdf.shape[2] - 1) + u[:, 2]
+    flagged = torch.as_tensor(np.isin(cell.numpy(), sdf._flagged)) & inside
+    assert 100 < int(flagged.sum()) < len(pts) - 100
+    exact_d, exact_n = sdf.query_exact(pts[flagged])
+    assert np.abs(d[flagged].numpy() - exact_d).max() < 1e-6
+    assert np.abs(n[flagged].numpy() - exact_n).max() < 1e-4
+    # The gradient of an exact distance is the outward normal (times the test's weights).
+    wts = torch.linspace(0.5, 1.5, len(pts))[flagged, None]
+    assert torch.allclose(g[flagged], torch.as_tensor(exact_n, dtype=torch.float32) * wts, atol=1e-4)
+    rest = ~flagged
+    assert torch.allclose(d[rest], d_ref[rest], atol=1e-6, rtol=0)
+    assert torch.allclose(n[rest], n_ref[rest], atol=1e-4, rtol=0)
+    assert torch.allclose(g[rest], g_ref[rest], atol=1e-4, rtol=0)
+    # distance() takes the same fallback.
+    assert torch.equal(sdf.distance(pts), d)
