@@ -92,11 +92,17 @@ class HandKinematics:
             # q column per joint; column nq is an appended zero (fixed joints, the other motion kind)
             rev = [qidx[j.name] if j.type == "revolute" else nq for j in level]
             pri = [qidx[j.name] if j.type == "prismatic" else nq for j in level]
+            rot = origins[:, :3, :3]
             levels.append(dict(
                 parent=torch.tensor([pos[j.parent] for j in level], device=self.device),
-                rot=self._t(origins[:, :3, :3]), trans=self._t(origins[:, :3, 3]), axis=self._t(axes),
+                rot=self._t(rot), trans=self._t(origins[:, :3, 3]), axis=self._t(axes),
                 k=self._t(skew), k2=self._t(skew @ skew), rev=torch.tensor(rev, device=self.device),
-                pri=torch.tensor(pri, device=self.device)))
+                pri=torch.tensor(pri, device=self.device),
+                # Origin rotation folded into the Rodrigues terms and the prismatic axis (float64
+                # here), so FK needs one matmul per level: rot @ (I + s K + c K^2) = rot + s rot K
+                # + c rot K^2 and rot @ (shift * axis) = shift * (rot axis).
+                rk=self._t(rot @ skew), rk2=self._t(rot @ skew @ skew),
+                raxis=self._t(np.einsum("nij,nj->ni", rot, axes))))
             for j in level:  # slots follow the order the level's results are appended
                 pos[j.child] = len(pos)
         return levels, torch.tensor([pos[n] for n in self.link_names], device=self.device)
@@ -133,23 +139,20 @@ class HandKinematics:
         q, root = self._check(q, root_pose)
         bsz = q.shape[0]
         qpad = torch.cat([q, q.new_zeros(bsz, 1)], dim=1)
-        rot_all, trans_all = root[:, None, :3, :3], root[:, None, :3, 3]
+        # Running world-from-link poses as (B, slots, 3, 4) = [R | t]; one level of the tree per
+        # step. A child is parent [R_p | t_p] times its local [R_l | t_l; 0 0 0 1]: R_p @ [R_l | t_l]
+        # plus t_p in the last column, i.e. one batched 3x3 @ 3x4 matmul per level (small matmuls
+        # dominate this function's cost, forward and backward).
+        poses = root[:, None, :3, :]
         for lv in self._levels:
-            rot_p = rot_all.index_select(1, lv["parent"])  # (B, n, 3, 3)
-            trans_p = trans_all.index_select(1, lv["parent"])
+            parent = poses.index_select(1, lv["parent"])  # (B, n, 3, 4)
             angle = qpad.index_select(1, lv["rev"])[..., None, None]  # (B, n, 1, 1)
-            joint_rot = torch.eye(3, dtype=self.dtype, device=self.device) + torch.sin(angle) * lv["k"] \
-                + (1 - torch.cos(angle)) * lv["k2"]
-            shift = qpad.index_select(1, lv["pri"])[..., None] * lv["axis"]  # (B, n, 3), joint frame
-            local_rot = lv["rot"] @ joint_rot
-            local_trans = lv["trans"] + (lv["rot"] @ shift[..., None]).squeeze(-1)
-            rot_c = rot_p @ local_rot
-            trans_c = trans_p + (rot_p @ local_trans[..., None]).squeeze(-1)
-            rot_all = torch.cat([rot_all, rot_c], dim=1)
-            trans_all = torch.cat([trans_all, trans_c], dim=1)
-        rot = rot_all.index_select(1, self._slot_of_link)
-        trans = trans_all.index_select(1, self._slot_of_link)
-        top = torch.cat([rot, trans[..., None]], dim=-1)
+            local_rot = lv["rot"] + torch.sin(angle) * lv["rk"] + (1 - torch.cos(angle)) * lv["rk2"]
+            local_trans = lv["trans"] + qpad.index_select(1, lv["pri"])[..., None] * lv["raxis"]  # (B, n, 3)
+            child = parent[..., :3] @ torch.cat([local_rot, local_trans[..., None]], dim=-1)
+            child = torch.cat([child[..., :3], child[..., 3:] + parent[..., 3:]], dim=-1)
+            poses = torch.cat([poses, child], dim=1)
+        top = poses.index_select(1, self._slot_of_link)
         bottom = torch.zeros(bsz, len(self.link_names), 1, 4, dtype=self.dtype, device=self.device)
         bottom[..., 0, 3] = 1.0
         return torch.cat([top, bottom], dim=-2)
@@ -161,12 +164,19 @@ class HandKinematics:
     def _dirs(self, poses: torch.Tensor, link_ids: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
         return self._layout(link_ids, local).apply(poses, translate=False)
 
-    def _layout(self, link_ids: torch.Tensor, local: torch.Tensor) -> "_PointLayout":
+    def _layout(self, link_ids: torch.Tensor, local: torch.Tensor) -> "PointLayout":
         key = (link_ids.data_ptr(), local.data_ptr())
         layout = self._layouts.get(key)
         if layout is None:
-            layout = self._layouts[key] = _PointLayout(link_ids, local)
+            layout = self._layouts[key] = PointLayout(link_ids, local)
         return layout
+
+    def point_set(self, link_ids: torch.Tensor, local: torch.Tensor) -> "PointLayout":
+        """A reusable mover for link-frame points or directions ``local`` (P, 3) owned by links
+        ``link_ids`` (P,): ``point_set(...).apply(link_poses(q), translate)`` -> (B, P, 3) world
+        frame. Build it once and keep it (it copies ``local``); applying it is cheaper forward
+        and backward than gathering a 4x4 pose per point."""
+        return PointLayout(link_ids.to(self.device), local.to(device=self.device, dtype=self.dtype))
 
     def keypoints(self, q: torch.Tensor, root_pose: torch.Tensor | None = None) -> torch.Tensor:
         """(B, 21, 3) robot points for the MediaPipe keypoints (wrist, thumb 1-4, ... pinky 1-4)."""
@@ -201,8 +211,10 @@ class HandKinematics:
         return pts
 
 
-class _PointLayout:
-    """Points grouped per link in a padded (L_used, M, 3) block, so moving them is one batched
+class PointLayout:
+    """Link-frame points (P, 3) of given links, moved to the world frame by link poses.
+
+    Points grouped per link in a padded (L_used, M, 3) block, so moving them is one batched
     matmul over links plus one index_select (a per-point gather of 4x4 poses is ~5x slower,
     mostly in its backward)."""
 
@@ -220,6 +232,7 @@ class _PointLayout:
         self.padded[inverse, slot] = local
 
     def apply(self, poses: torch.Tensor, translate: bool) -> torch.Tensor:
+        """(B, P, 3) points (``translate``) or directions (rotation only) for poses (B, L, 4, 4)."""
         sel = poses.index_select(1, self.used)  # (B, U, 4, 4)
         out = torch.einsum("buij,umj->bumi", sel[..., :3, :3], self.padded)
         if translate:

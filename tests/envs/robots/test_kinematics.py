@@ -137,3 +137,72 @@ def test_left_xhand_mirrors_right():
     assert float((pl - pr * flip).norm(dim=-1).max()) < 0.003  # pads are fitted to each side's mesh
     # the two sides' distal meshes are not exact mirrors: their fitted capsules tilt ~5 deg apart
     assert float((nl - nr * flip).norm(dim=-1).max()) < 0.12
+
+
+def _reference_link_poses(spec, q: torch.Tensor, root: torch.Tensor) -> torch.Tensor:
+    """Joint-by-joint FK with full 4x4 products (parent @ origin @ motion), the textbook form the
+    level-batched link_poses must equal."""
+    from synmandex_envs.robots.transforms import pose_np
+
+    qi = {n: i for i, n in enumerate(spec.actuated_joint_names)}
+    world = {spec.root_link: root}
+    eye = torch.eye(4, dtype=q.dtype)
+    for j in spec.topological_joints():
+        origin = torch.as_tensor(pose_np(j.origin_xyz, j.origin_rpy), dtype=q.dtype)
+        axis = torch.as_tensor(np.asarray(j.axis, float) / np.linalg.norm(j.axis), dtype=q.dtype)
+        motion = eye.expand(len(q), 4, 4).clone()
+        if j.type == "revolute":
+            skew = torch.zeros(3, 3, dtype=q.dtype)
+            skew[0, 1], skew[0, 2], skew[1, 2] = -axis[2], axis[1], -axis[0]
+            skew = skew - skew.T
+            motion[:, :3, :3] = torch.linalg.matrix_exp(q[:, qi[j.name], None, None] * skew)
+        elif j.type == "prismatic":
+            motion[:, :3, 3] = q[:, qi[j.name], None] * axis
+        world[j.child] = world[j.parent] @ origin @ motion
+    return torch.stack([world[n] for n in spec.link_names], 1)
+
+
+@pytest.mark.parametrize("name", ["xhand_right", "shadow_right", "ur5e"])
+@pytest.mark.parametrize("dtype", [torch.float64, torch.float32])
+def test_link_poses_match_joint_by_joint_reference(name, dtype):
+    """Values and gradients (w.r.t. q and the root pose) of the batched FK equal the reference."""
+    spec = load_builtin(name)
+    kin = HandKinematics(spec, dtype=dtype)
+    q = _random_q(spec, 16, seed=7).to(dtype).requires_grad_(True)
+    rng = np.random.default_rng(8)
+    root = pose_from_pos_quat(torch.as_tensor(rng.normal(size=(16, 3)) * 0.3),
+                              torch.nn.functional.normalize(torch.as_tensor(rng.normal(size=(16, 4))), dim=-1))
+    root = root.to(dtype).requires_grad_(True)
+    weights = torch.as_tensor(rng.normal(size=(16, len(spec.links), 4, 4)), dtype=dtype)
+    got = kin.link_poses(q, root)
+    g_q, g_root = torch.autograd.grad((got * weights).sum(), (q, root))
+    want = _reference_link_poses(spec, q, root)
+    w_q, w_root = torch.autograd.grad((want * weights).sum(), (q, root))
+    tol = 1e-10 if dtype == torch.float64 else 2e-5
+    assert torch.allclose(got, want, atol=tol, rtol=0)
+    assert torch.allclose(g_q, w_q, atol=tol * 10, rtol=tol)
+    # A pose's bottom row is taken as [0 0 0 1] (no gradient there); compare the [R | t] rows.
+    assert torch.allclose(g_root[:, :3], w_root[:, :3], atol=tol * 10, rtol=tol)
+    assert float(g_root[:, 3].abs().max()) == 0.0
+
+
+def test_point_set_equals_per_point_pose_gather():
+    spec = load_builtin("xhand_right")
+    kin = HandKinematics(spec, dtype=torch.float64)
+    rng = np.random.default_rng(9)
+    links = torch.as_tensor(rng.integers(0, len(spec.links), size=40))
+    local = torch.as_tensor(rng.normal(size=(40, 3)) * 0.02)
+    mover = kin.point_set(links, local)
+    local.add_(1.0)  # the mover keeps its own copy
+    local.sub_(1.0)
+    q = _random_q(spec, 5, seed=10).requires_grad_(True)
+    poses = kin.link_poses(q)
+    for translate in (True, False):
+        got = mover.apply(poses, translate)
+        want = (poses[:, links, :3, :3] @ local[None, :, :, None]).squeeze(-1)
+        if translate:
+            want = want + poses[:, links, :3, 3]
+        assert got.shape == (5, 40, 3) and torch.allclose(got, want, atol=1e-12)
+        g = torch.autograd.grad(got.sum(), q, retain_graph=True)[0]
+        w = torch.autograd.grad(want.sum(), q, retain_graph=True)[0]
+        assert torch.allclose(g, w, atol=1e-10)
