@@ -602,6 +602,36 @@ class ObjectSDF:
         """
         return self._query(points, False, "distance")[0]
 
+    def smooth_normals(self, points: torch.Tensor) -> torch.Tensor:
+        """Outward unit normals (..., 3) that are differentiable w.r.t. ``points`` (..., 3, object
+        frame): the trilinear interpolation of the node normals, normalised, with weights that
+        keep their gradient (so force-balance terms can slide contacts along the surface).
+
+        Grid-only (no exact fallback); points outside the grid take the nearest grid point's value.
+        """
+        if points.shape[-1] != 3:
+            raise SDFError(f"ObjectSDF.smooth_normals: points must have shape (..., 3), got {tuple(points.shape)}")
+        p = points.reshape(-1, 3).to(self.dtype)
+        pc = torch.maximum(torch.minimum(p, self.hi), self.lo)
+        nrm = self._sample(self._vol_n, self._unit(pc))  # (3, N)
+        # sqrt of the clamped sum of squares == norm clamped at 1e-9, and fast in this layout.
+        nrm = nrm / (nrm * nrm).sum(0).clamp(min=1e-18).sqrt()
+        return nrm.T.reshape(points.shape)
+
+    def _unit(self, pc: torch.Tensor) -> torch.Tensor:
+        """In-grid points (N, 3) -> grid_sample coordinates (1, N, 1, 1, 3)."""
+        return ((pc - self.origin).flip(-1) * self._to_unit - 1.0).view(1, -1, 1, 1, 3)
+
+    @staticmethod
+    def _sample(vol: torch.Tensor, unit: torch.Tensor) -> torch.Tensor:
+        """Trilinear interpolation of a (1, C, nx, ny, nz) volume at ``unit`` -> (C, N): one
+        grid_sample call (mode "bilinear" is trilinear on a 5-D input). Callers clamp points to
+        the grid first, so padding_mode only matters for float rounding at the last node, where
+        "border" keeps the sample on the grid."""
+        out = torch.nn.functional.grid_sample(vol, unit, mode="bilinear", padding_mode="border",
+                                              align_corners=True)
+        return out.view(vol.shape[1], -1)
+
     def _query(self, points: torch.Tensor, with_normals: bool, name: str):
         if points.shape[-1] != 3:
             raise SDFError(f"ObjectSDF.{name}: points must have shape (..., 3), got {tuple(points.shape)}")
@@ -609,15 +639,10 @@ class ObjectSDF:
         p = points.reshape(-1, 3).to(self.dtype)
         pc = torch.maximum(torch.minimum(p, self.hi), self.lo)
         outside = (p - pc).norm(dim=-1)
-        # Trilinear interpolation of the nodes: one grid_sample call (mode "bilinear" is trilinear
-        # on a 5-D input). Clamping to the grid first makes padding_mode irrelevant except for
-        # float rounding at the last node, where "border" keeps the sample on the grid.
-        unit = ((pc - self.origin).flip(-1) * self._to_unit - 1.0).view(1, -1, 1, 1, 3)
+        unit = self._unit(pc)
 
         def sample(vol: torch.Tensor) -> torch.Tensor:  # (C, N)
-            out = torch.nn.functional.grid_sample(vol, unit, mode="bilinear", padding_mode="border",
-                                                  align_corners=True)
-            return out.view(vol.shape[1], -1)
+            return self._sample(vol, unit)
 
         nrm = None
         if not with_normals:

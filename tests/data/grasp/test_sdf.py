@@ -284,3 +284,40 @@ def test_exact_fallback_cells_still_exact(sdf_cache):
     assert torch.allclose(g[rest], g_ref[rest], atol=1e-4, rtol=0)
     # distance() takes the same fallback.
     assert torch.equal(sdf.distance(pts), d)
+
+
+def test_smooth_normals_match_trilinear_reference_with_gradients(mug_grid_sdf):
+    """smooth_normals: normalised trilinear node normals whose weights keep their gradient."""
+    mesh, sdf = mug_grid_sdf
+    pts = _probe_points(mesh, seed=14)
+
+    def reference(p):
+        lo = sdf.origin
+        hi = sdf.origin + sdf.voxel * torch.as_tensor([s - 1 for s in sdf.shape], dtype=p.dtype)
+        u = (torch.maximum(torch.minimum(p, hi), lo) - sdf.origin) / sdf.voxel
+        nx, ny, nz = sdf.shape
+        i0 = torch.minimum(u.detach().floor().long().clamp(min=0), torch.as_tensor([nx - 2, ny - 2, nz - 2]))
+        t = u - i0.to(p.dtype)
+        nodes = sdf.node_normals.reshape(-1, 3)
+        out = torch.zeros_like(p)
+        for corner in range(8):
+            off = [(corner >> 2) & 1, (corner >> 1) & 1, corner & 1]
+            w = torch.ones(len(p), dtype=p.dtype)
+            for k in range(3):
+                w = w * (t[:, k] if off[k] else 1 - t[:, k])
+            out = out + w[:, None] * nodes[((i0[:, 0] + off[0]) * ny + i0[:, 1] + off[1]) * nz + i0[:, 2] + off[2]]
+        return out / out.norm(dim=-1, keepdim=True).clamp_min(1e-9)
+
+    weights = torch.as_tensor(np.random.default_rng(15).normal(size=(len(pts), 3)), dtype=torch.float32)
+    grads = []
+    for fn in (reference, sdf.smooth_normals):
+        p = pts.clone().requires_grad_(True)
+        n = fn(p)
+        (n * weights).sum().backward()
+        grads.append((n.detach(), p.grad))
+    (n_ref, g_ref), (n_new, g_new) = grads
+    assert torch.allclose(n_new, n_ref, atol=1e-4, rtol=0)  # short interpolated normals amplify rounding
+    scale = float(g_ref.abs().max())  # ~1/voxel near kinks
+    # Where the interpolated normal is short (deep inside) 1/|n| amplifies float32 rounding.
+    assert scale > 10 and torch.allclose(g_new, g_ref, atol=1e-4 * scale, rtol=0)
+    assert sdf.smooth_normals(pts.reshape(50, -1, 3)).shape == (50, len(pts) // 50, 3)
