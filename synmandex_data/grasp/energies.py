@@ -51,16 +51,16 @@ class EnergyError(ValueError):
 class EnergyWeights:
     """Weights of the energy terms (config ``energy.weights``); units make each product unitless-ish."""
 
-    penetration: float = 1000.0
-    object_in_hand: float = 300.0
-    self_collision: float = 1000.0
-    table: float = 1000.0
-    contact: float = 200.0
+    penetration: float = 4000.0
+    object_in_hand: float = 1200.0
+    self_collision: float = 4000.0
+    table: float = 4000.0
+    contact: float = 1500.0
     align: float = 1.0
     force_closure: float = 30.0
     joint_limits: float = 100.0
     reg: float = 0.0
-    inter_hand: float = 1000.0
+    inter_hand: float = 4000.0
     closure: float = 0.0
 
     @classmethod

@@ -3,7 +3,8 @@
 - :func:`random_seeds`: the paper's *Optimization-only* baseline. A point is drawn on the object's
   convex hull (not below the table); the palm faces it along the inward hull normal tilted by up to
   ``jitter_deg``, its centre ``distance`` from the surface, with a random roll about the approach
-  axis; joints are drawn near the spec's open pose. Deterministic for ``rng_seed``.
+  axis; joints are drawn near the spec's open pose; draws whose hand starts inside the table are
+  replaced by further draws. Deterministic for ``rng_seed``.
 - :func:`seeds_to_tensors`: given :class:`~synmandex_data.records.RobotSeed` records (e.g.
   retargeted human priors) -> batched root poses and joints per side.
 """
@@ -29,13 +30,16 @@ class InitError(ValueError):
 class RandomInitConfig:
     """Random wrist poses around the object (config ``init``): palm-centre distance from the hull
     surface (m, uniform in [min, max]), approach tilt (deg), joint noise (rad, std about the open
-    pose), the lowest table height (m) of an accepted surface point."""
+    pose), the lowest table height (m) of an accepted surface point, how many poses are drawn per
+    seed kept, and the table clearance (m) of the hand's collision spheres a kept seed needs."""
 
     distance_min: float = 0.02
     distance_max: float = 0.05
     jitter_deg: float = 20.0
     joint_noise: float = 0.15
     min_point_height: float = 0.01
+    oversample: int = 4
+    table_clearance: float = 0.0
 
 
 def _hull_samples(mesh: trimesh.Trimesh, obj: ObjectGeometry, n: int, rng: np.random.Generator, min_h: float,
@@ -84,7 +88,28 @@ def random_wrist_poses(model: HandModel, mesh: trimesh.Trimesh, obj: ObjectGeome
                        cfg: RandomInitConfig, rng: np.random.Generator,
                        half: float = 0.0) -> tuple[torch.Tensor, torch.Tensor]:
     """``(root poses (n, 4, 4), joints (n, dofs))`` for random palm-facing-object seeds; ``half``
-    +1 / -1 keeps hull points on the +y / -y side of the object centre (table frame), 0 anywhere."""
+    +1 / -1 keeps hull points on the +y / -y side of the object centre (table frame), 0 anywhere.
+
+    ``cfg.oversample`` times ``n`` poses are drawn; the first ``n`` (in draw order) whose hand
+    clears the table by ``cfg.table_clearance`` m are kept, topped up by the least-colliding ones
+    when too few clear it (a seed whose hand starts inside the table wastes the optimizer's
+    budget on leaving it; without a table every draw is kept)."""
+    m = max(1, int(cfg.oversample)) * n
+    root, q = _draw_wrist_poses(model, mesh, obj, m, cfg, rng, half)
+    if m == n or not np.isfinite(obj.table_offset):
+        return root[:n], q[:n]
+    with torch.no_grad():
+        centers = model.geometry(root, q)["spheres"]
+        clearance = (obj.height(centers) - model.radii).min(1).values.cpu().numpy()
+    ok = clearance >= cfg.table_clearance
+    order = np.concatenate([np.flatnonzero(ok), np.flatnonzero(~ok)[np.argsort(-clearance[~ok], kind="stable")]])
+    keep = torch.as_tensor(np.sort(order[:n]) if ok.sum() >= n else order[:n], device=root.device)
+    return root.index_select(0, keep), q.index_select(0, keep)
+
+
+def _draw_wrist_poses(model: HandModel, mesh: trimesh.Trimesh, obj: ObjectGeometry, n: int,
+                      cfg: RandomInitConfig, rng: np.random.Generator, half: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """``n`` random palm-facing poses and joints (no table check)."""
     p, nrm = _hull_samples(mesh, obj, n, rng, cfg.min_point_height, half)
     approach = _tilt(-nrm, cfg.jitter_deg, rng)  # palm normal points along the approach (into the object)
     dist = rng.uniform(cfg.distance_min, cfg.distance_max, n)

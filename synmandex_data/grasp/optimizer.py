@@ -40,9 +40,9 @@ class OptimizerConfig:
     lr_final_frac: float = 0.05
     collision_start: float = 0.1
     ramp_frac: float = 0.3
-    n_contacts: int = 4
+    n_contacts: int = 5
     close_frac: float = 0.3
-    close_weight: float = 30.0
+    close_weight: float = 100.0
     resample_every: int = 10
     resample_until: float = 0.6
     patience: int = 25

@@ -64,3 +64,32 @@ def test_seeds_round_trip_to_tensors(scene, hands):
         assert torch.allclose(root[:, :3, 3], pos, atol=1e-6)
     with pytest.raises(InitError):
         seeds_to_tensors([], hands)
+
+
+def _table_clearance(m, obj, root, q):
+    centers = m.geometry(root, q)["spheres"]
+    return (obj.height(centers) - m.radii).min(1).values
+
+
+def test_oversampling_keeps_seeds_whose_hand_clears_the_table(scene, hands):
+    mesh, obj = scene
+    m = hands["right"]
+    once = RandomInitConfig(oversample=1)
+    root1, q1 = random_wrist_poses(m, mesh, obj, 64, once, np.random.default_rng(3))
+    assert float((_table_clearance(m, obj, root1, q1) < 0).float().mean()) > 0.1  # the plain draw hits the table
+    many = RandomInitConfig(oversample=16, table_clearance=0.0)
+    root, q = random_wrist_poses(m, mesh, obj, 64, many, np.random.default_rng(3))
+    assert root.shape == (64, 4, 4) and q.shape == (64, m.num_dofs)
+    assert bool((_table_clearance(m, obj, root, q) >= 0).all())
+
+
+def test_oversampling_tops_up_with_the_least_colliding_draws(scene, hands):
+    mesh, obj = scene
+    m = hands["right"]
+    # a clearance no draw can meet: every kept seed is among the best of the draws
+    cfg = RandomInitConfig(oversample=4, table_clearance=1.0)
+    root, q = random_wrist_poses(m, mesh, obj, 16, cfg, np.random.default_rng(5))
+    kept = _table_clearance(m, obj, root, q)
+    all_root, all_q = random_wrist_poses(m, mesh, obj, 64, RandomInitConfig(oversample=1), np.random.default_rng(5))
+    best16 = torch.sort(_table_clearance(m, obj, all_root, all_q), descending=True).values[:16]
+    assert torch.allclose(torch.sort(kept, descending=True).values, best16, atol=1e-6)
