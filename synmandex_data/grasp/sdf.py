@@ -459,16 +459,17 @@ class ObjectSDF:
         self.origin = torch.as_tensor(origin, **kw)
         self.values = torch.as_tensor(values, **kw)
         self.node_normals = torch.as_tensor(normals, **kw)
-        # The grid as grid_sample volumes, (1, C, nx, ny, nz): grid_sample reads its sample
-        # coordinates as (x, y, z) -> (W, H, D), i.e. (iz, iy, ix) here, so queries flip xyz.
-        # Distance alone (the differentiable channel) and distance + normals (one no-grad pass).
-        self._vol_d = self.values[None, None].contiguous()
-        self._vol_n = self.node_normals.permute(3, 0, 1, 2)[None].contiguous()
+        # The grid as grid_sample volumes, (1, C, nz, ny, nx): grid_sample reads its sample
+        # coordinates (x, y, z) as indices into (W, H, D), so storing the grid z-major lets
+        # object-frame xyz go in unpermuted. Distance alone (the differentiable channel),
+        # normals alone and both (one no-grad pass).
+        self._vol_d = self.values.permute(2, 1, 0)[None, None].contiguous()
+        self._vol_n = self.node_normals.permute(3, 2, 1, 0)[None].contiguous()
         self._vol_dn = torch.cat([self._vol_d, self._vol_n], dim=1).contiguous()
         # Object-frame offset (m) -> grid_sample's [-1, 1] (align_corners=True: -1 and 1 are the
-        # first and last nodes), in flipped (z, y, x) order.
+        # first and last nodes).
         n_minus_1 = torch.as_tensor([s - 1 for s in self.shape], **kw)
-        self._to_unit = (2.0 / (self.voxel * n_minus_1)).flip(0)
+        self._to_unit = 2.0 / (self.voxel * n_minus_1)
         # cell id -> row in cell_cands, or -1 when the cell is interpolated.
         cells = tuple(s - 1 for s in self.shape)
         lookup = np.full(int(np.prod(cells)), -1, dtype=np.int64)
@@ -620,7 +621,7 @@ class ObjectSDF:
 
     def _unit(self, pc: torch.Tensor) -> torch.Tensor:
         """In-grid points (N, 3) -> grid_sample coordinates (1, N, 1, 1, 3)."""
-        return ((pc - self.origin).flip(-1) * self._to_unit - 1.0).view(1, -1, 1, 1, 3)
+        return ((pc - self.origin) * self._to_unit - 1.0).view(1, -1, 1, 1, 3)
 
     @staticmethod
     def _sample(vol: torch.Tensor, unit: torch.Tensor) -> torch.Tensor:
