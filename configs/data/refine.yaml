@@ -9,7 +9,8 @@ init: random              # random (Optimization-only baseline) | seeds (RobotSe
 seeds_dir: null           # for init=seeds: <seeds_dir>/<object_id>.json
 seed: 0
 device: cpu
-threads: 1                # torch threads (2 shared cores here: 1 avoids oversubscription)
+threads: 1                # torch threads per process (2 shared cores here: 1 avoids oversubscription)
+workers: 1                # objects refined at once in separate processes (2 uses both cores here)
 out_dir: outputs/refine
 object_points: 256        # object surface samples for the object-in-hand term
 sdf: {resolution: 40, padding: 0.03, tolerance: 1.0}   # grid SDF; exact fallback off (tolerance >> voxel)

@@ -241,27 +241,68 @@ def write_summary(root: Path, tags: list[str]) -> dict:
 
 
 # ----------------------------------------------------------------------------------------- command
-def main(cfg: DictConfig) -> dict:
-    """Entry point of ``python -m synmandex_data refine`` (see module docstring)."""
-    from tqdm import tqdm
+def _process_object(object_id: str, models: dict[str, HandModel], cfg: DictConfig, device, out: Path) -> str:
+    """Refine one object, write its results and gallery; returns the object id."""
+    result = refine_object(object_id, models, cfg, device)
+    write_object(out, object_id, result)
+    if cfg.gallery.enabled:
+        from .gallery import grasp_gallery
 
+        grasp_gallery(result["asset"], result["grasps"], models, out / "gallery" / f"{object_id}.png",
+                      top_k=int(cfg.gallery.top_k))
+    return object_id
+
+
+_WORKER: dict = {}
+
+
+def _worker_init(cfg_dict: dict) -> None:
+    """Per worker process: its config, torch threads and hand models (built once, reused)."""
+    cfg = OmegaConf.create(cfg_dict)
     torch.set_num_threads(int(cfg.threads))
     device = torch.device(cfg.device)
-    models = hand_models(cfg, device)
+    _WORKER.update(cfg=cfg, device=device, models=hand_models(cfg, device))
+
+
+def _worker_run(object_id: str, out: str) -> str:
+    w = _WORKER
+    return _process_object(object_id, w["models"], w["cfg"], w["device"], Path(out))
+
+
+def main(cfg: DictConfig) -> dict:
+    """Entry point of ``python -m synmandex_data refine`` (see module docstring).
+
+    ``workers > 1`` refines that many objects at once in spawned processes (each with ``threads``
+    torch threads and a Q1 pool of one); every finished object is on disk before the next starts,
+    so an interrupted run resumes where it stopped."""
+    from tqdm import tqdm
+
+    workers = int(cfg.get("workers", 1))
+    if workers < 1:
+        raise RefineError(f"workers must be >= 1, got {workers}")
     tag = "+".join(str(h) for h in cfg.hands) + f"_{cfg.init}"
     out = Path(cfg.out_dir) / tag
-    objects = select_objects(cfg)
-    for object_id in tqdm(objects, desc=f"refine {tag}"):
-        if (out / f"{object_id}.npz").is_file() and (out / f"{object_id}.json").is_file():
-            continue  # resumable: this object is done
-        result = refine_object(object_id, models, cfg, device)
-        write_object(out, object_id, result)
-        if cfg.gallery.enabled:
-            from .gallery import grasp_gallery
+    todo = [o for o in select_objects(cfg)
+            if not ((out / f"{o}.npz").is_file() and (out / f"{o}.json").is_file())]  # resumable
+    if workers == 1 or len(todo) <= 1:
+        torch.set_num_threads(int(cfg.threads))
+        device = torch.device(cfg.device)
+        models = hand_models(cfg, device)
+        for object_id in tqdm(todo, desc=f"refine {tag}"):
+            _process_object(object_id, models, cfg, device, out)
+    else:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
 
-            grasp_gallery(result["asset"], result["grasps"], models, out / "gallery" / f"{object_id}.png",
-                          top_k=int(cfg.gallery.top_k))
+        cfg_dict = OmegaConf.to_container(cfg, resolve=True)
+        cfg_dict["metrics"]["workers"] = 1  # no process pool inside a pool worker
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_worker_init,
+                                 initargs=(cfg_dict,)) as pool:
+            futures = [pool.submit(_worker_run, o, str(out)) for o in todo]
+            for f in tqdm(as_completed(futures), total=len(futures), desc=f"refine {tag} ({workers} workers)"):
+                f.result()  # re-raises a worker's error with its traceback
     # Summarize every hand folder of this out_dir (runs of other hands into the same folder stay listed).
     root = Path(cfg.out_dir)
+    root.mkdir(parents=True, exist_ok=True)
     tags = sorted({tag} | {p.name for p in root.iterdir() if p.is_dir() and any(p.glob("*.json"))})
     return write_summary(root, tags)

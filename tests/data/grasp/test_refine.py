@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from synmandex_data.cli import COMMANDS, load_config
-from synmandex_data.grasp.refine import Admission, failure_reason, main, select_objects
+from synmandex_data.grasp.refine import Admission, RefineError, failure_reason, main, select_objects
 from synmandex_data.grasp.metrics import GraspMetrics
 from synmandex_data.records import FailureReason
 
@@ -55,3 +55,27 @@ def test_refine_writes_results_summary_gallery_and_resumes(tmp_path):
     stamp = (out / "ball_000.npz").stat().st_mtime_ns
     main(_cfg(tmp_path))  # resumable: the finished object is skipped, not recomputed
     assert (out / "ball_000.npz").stat().st_mtime_ns == stamp
+
+
+@pytest.mark.slow
+def test_two_workers_give_the_same_results_as_one(tmp_path):
+    """Objects refined in spawned worker processes match the inline run seed for seed."""
+    def cfg(out, *extra):
+        return load_config("refine", [f"out_dir={out}", "object_ids=[ball_000,can_001]", "n_seeds=6",
+                                      "optimizer.steps=16", "sdf.resolution=20", "object_points=64",
+                                      "gallery.enabled=false", *extra])
+
+    one, two = cfg(tmp_path / "one"), cfg(tmp_path / "two", "workers=2")
+    main(one)
+    table = main(two)
+    assert table["xhand_right_random"]["objects"] == 2
+    for obj in ("ball_000", "can_001"):
+        a = np.load(tmp_path / "one" / "xhand_right_random" / f"{obj}.npz")
+        b = np.load(tmp_path / "two" / "xhand_right_random" / f"{obj}.npz")
+        np.testing.assert_allclose(a["right_joints"], b["right_joints"], atol=1e-6)
+        np.testing.assert_array_equal(a["failure"], b["failure"])
+
+
+def test_bad_worker_count_is_rejected(tmp_path):
+    with pytest.raises(RefineError, match="workers"):
+        main(_cfg(tmp_path, "workers=0"))
