@@ -617,7 +617,7 @@ class ObjectSDF:
         nrm = self._sample(self._vol_n, self._unit(pc))  # (3, N)
         # sqrt of the clamped sum of squares == norm clamped at 1e-9, and fast in this layout.
         nrm = nrm / (nrm * nrm).sum(0).clamp(min=1e-18).sqrt()
-        return nrm.T.reshape(points.shape)
+        return nrm.T.reshape(points.shape).to(points.dtype)
 
     def _unit(self, pc: torch.Tensor) -> torch.Tensor:
         """In-grid points (N, 3) -> grid_sample coordinates (1, N, 1, 1, 3)."""
