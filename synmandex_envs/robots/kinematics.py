@@ -102,7 +102,11 @@ class HandKinematics:
                 # here), so FK needs one matmul per level: rot @ (I + s K + c K^2) = rot + s rot K
                 # + c rot K^2 and rot @ (shift * axis) = shift * (rot axis).
                 rk=self._t(rot @ skew), rk2=self._t(rot @ skew @ skew),
-                raxis=self._t(np.einsum("nij,nj->ni", rot, axes))))
+                raxis=self._t(np.einsum("nij,nj->ni", rot, axes)),
+                # The local transform [[R_l, t_l], [0 0 0 1]] (n, 4, 4) as constant + sin q * C1 +
+                # (1 - cos q) * C2 + q_prismatic * C3 (the terms above laid out as 4x4 blocks).
+                c0=self._t(origins), c1=self._t(_block(rot @ skew)), c2=self._t(_block(rot @ skew @ skew)),
+                c3=self._t(_block(None, np.einsum("nij,nj->ni", rot, axes)))))
             for j in level:  # slots follow the order the level's results are appended
                 pos[j.child] = len(pos)
         return levels, torch.tensor([pos[n] for n in self.link_names], device=self.device)
@@ -147,11 +151,9 @@ class HandKinematics:
         for lv in self._levels:
             parent = poses.index_select(1, lv["parent"])  # (B, n, 3, 4)
             angle = qpad.index_select(1, lv["rev"])[..., None, None]  # (B, n, 1, 1)
-            local_rot = lv["rot"] + torch.sin(angle) * lv["rk"] + (1 - torch.cos(angle)) * lv["rk2"]
-            local_trans = lv["trans"] + qpad.index_select(1, lv["pri"])[..., None] * lv["raxis"]  # (B, n, 3)
-            child = parent[..., :3] @ torch.cat([local_rot, local_trans[..., None]], dim=-1)
-            child = torch.cat([child[..., :3], child[..., 3:] + parent[..., 3:]], dim=-1)
-            poses = torch.cat([poses, child], dim=1)
+            shift = qpad.index_select(1, lv["pri"])[..., None, None]
+            local = lv["c0"] + torch.sin(angle) * lv["c1"] + (1 - torch.cos(angle)) * lv["c2"] + shift * lv["c3"]
+            poses = torch.cat([poses, parent @ local], dim=1)  # (3x4) @ (4x4): [R_p R_l | R_p t_l + t_p]
         top = poses.index_select(1, self._slot_of_link)
         bottom = torch.zeros(bsz, len(self.link_names), 1, 4, dtype=self.dtype, device=self.device)
         bottom[..., 0, 3] = 1.0
@@ -209,6 +211,17 @@ class HandKinematics:
         if with_normals:
             return pts, self._dirs(poses, self.surface_link_ids, self._surf_nrm)
         return pts
+
+
+def _block(rot: np.ndarray | None, trans: np.ndarray | None = None) -> np.ndarray:
+    """(n, 4, 4) with ``rot`` (n, 3, 3) top-left and ``trans`` (n, 3) top-right, zeros elsewhere."""
+    n = len(rot if rot is not None else trans)
+    out = np.zeros((n, 4, 4))
+    if rot is not None:
+        out[:, :3, :3] = rot
+    if trans is not None:
+        out[:, :3, 3] = trans
+    return out
 
 
 class PointLayout:
