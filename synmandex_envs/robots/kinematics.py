@@ -95,16 +95,11 @@ class HandKinematics:
             rot = origins[:, :3, :3]
             levels.append(dict(
                 parent=torch.tensor([pos[j.parent] for j in level], device=self.device),
-                rot=self._t(rot), trans=self._t(origins[:, :3, 3]), axis=self._t(axes),
-                k=self._t(skew), k2=self._t(skew @ skew), rev=torch.tensor(rev, device=self.device),
-                pri=torch.tensor(pri, device=self.device),
-                # Origin rotation folded into the Rodrigues terms and the prismatic axis (float64
-                # here), so FK needs one matmul per level: rot @ (I + s K + c K^2) = rot + s rot K
-                # + c rot K^2 and rot @ (shift * axis) = shift * (rot axis).
-                rk=self._t(rot @ skew), rk2=self._t(rot @ skew @ skew),
-                raxis=self._t(np.einsum("nij,nj->ni", rot, axes)),
-                # The local transform [[R_l, t_l], [0 0 0 1]] (n, 4, 4) as constant + sin q * C1 +
-                # (1 - cos q) * C2 + q_prismatic * C3 (the terms above laid out as 4x4 blocks).
+                rev=torch.tensor(rev, device=self.device), pri=torch.tensor(pri, device=self.device),
+                # The local transform [[R_l, t_l], [0 0 0 1]] (n, 4, 4) as c0 + sin q * c1 + (1 - cos q)
+                # * c2 + q_prismatic * c3, with the origin rotation folded in (float64 here), so FK
+                # takes one matmul per level: rot @ (I + s K + c K^2) = rot + s rot K + c rot K^2 and
+                # rot @ (shift * axis) = shift * (rot axis).
                 c0=self._t(origins), c1=self._t(_block(rot @ skew)), c2=self._t(_block(rot @ skew @ skew)),
                 c3=self._t(_block(None, np.einsum("nij,nj->ni", rot, axes)))))
             for j in level:  # slots follow the order the level's results are appended
