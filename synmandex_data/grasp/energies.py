@@ -142,6 +142,11 @@ class HandModel:
                                          device=self.device)
         self._pad_local = _apply(inv[self.pad_links], pads[0])
         self._pad_nlocal = (inv[self.pad_links, :3, :3] @ pad_n[0][..., None]).squeeze(-1)
+        # Movers for the link-local sets (one batched matmul per set, no per-point 4x4 gather);
+        # sphere centres and pads share one (both are translated points).
+        self._point_set = self.kin.point_set(torch.cat([self.sphere_links, self.pad_links]),
+                                             torch.cat([self._sph_local, self._pad_local]))
+        self._pad_nset = self.kin.point_set(self.pad_links, self._pad_nlocal)
         # (6, P): which pads belong to each contact region (thumb, index, middle, ring, pinky, palm)
         self.region_mask = torch.stack([self.pad_regions == r for r in range(6)])
         self.pairs = self._self_pairs(self_margin)
@@ -184,9 +189,10 @@ class HandModel:
     def geometry(self, root: torch.Tensor, q: torch.Tensor) -> dict[str, torch.Tensor]:
         """One FK: sphere centres (B, S, 3), pads (B, P, 3) and pad normals (B, P, 3), object frame."""
         poses = self.kin.link_poses(q, root)
-        ps, pp = poses[:, self.sphere_links], poses[:, self.pad_links]
-        return {"spheres": _apply(ps, self._sph_local), "pads": _apply(pp, self._pad_local),
-                "pad_normals": (pp[..., :3, :3] @ self._pad_nlocal[..., None]).squeeze(-1)}
+        pts = self._point_set.apply(poses, translate=True)
+        n_sph = len(self.sphere_links)
+        return {"spheres": pts[:, :n_sph], "pads": pts[:, n_sph:],
+                "pad_normals": self._pad_nset.apply(poses, translate=False)}
 
 
 def _apply(poses: torch.Tensor, pts: torch.Tensor) -> torch.Tensor:
@@ -195,9 +201,15 @@ def _apply(poses: torch.Tensor, pts: torch.Tensor) -> torch.Tensor:
 
 
 # ----------------------------------------------------------------------------------------- terms
+def _distance(sdf, points: torch.Tensor) -> torch.Tensor:
+    """Signed distance (...) of points (..., 3): ``sdf.distance`` where the SDF has it (no normals
+    computed), else ``sdf.query(points)[0]``."""
+    return sdf.distance(points) if hasattr(sdf, "distance") else sdf.query(points)[0]
+
+
 def penetration_energy(sdf, centers: torch.Tensor, radii: torch.Tensor) -> torch.Tensor:
     """Sum over spheres of the depth ``relu(r - sdf(c))`` (m), (B,)."""
-    d, _ = sdf.query(centers)
+    d = _distance(sdf, centers)
     return torch.relu(radii - d).sum(-1)
 
 
@@ -229,15 +241,56 @@ def self_collision_energy(centers: torch.Tensor, radii: torch.Tensor, pairs: tor
     """Summed overlap (m) of the sphere ``pairs`` (M, 2), (B,).
 
     A gradient-free pass finds the overlapping (candidate, pair) entries first; only those are
-    recomputed with gradients (self-contact is rare, so this is a few hundred of B * M entries)."""
-    n = centers.shape[1]
+    recomputed with gradients (self-contact is rare, so this is a few hundred of B * M entries).
+    The pass is batched matmuls: with a_i = [-2 c_i, -2 r_i, |c_i|^2 - r_i^2, 1] and
+    b_j = [c_j, r_j, 1, |c_j|^2 - r_j^2], a_i . b_j = |c_i - c_j|^2 - (r_i + r_j)^2, plus a huge
+    constant for unlisted pairs, over row blocks of the sphere matrix each limited to the column
+    span of its listed pairs; rows (candidate, i) with no negative entry are dropped before the
+    nonzero. A small slack keeps every overlapping pair despite float32 rounding (extra entries
+    have zero overlap after the exact recomputation)."""
+    bsz, n, _ = centers.shape
     with torch.no_grad():
-        mask = torch.zeros(n, n, dtype=torch.bool, device=centers.device)
-        mask[pairs[:, 0], pairs[:, 1]] = True
-        gap = torch.cdist(centers, centers) - (radii[:, None] + radii[None, :])
-        b, i, j = torch.nonzero((gap < 0) & mask, as_tuple=True)
-    ov = sphere_overlap(centers[b, i], radii[i], centers[b, j], radii[j])
-    return centers.new_zeros(centers.shape[0]).index_add(0, b, ov) + 0.0 * centers.sum((-1, -2))
+        x = centers.detach()
+        x = x - x.mean(1, keepdim=True)  # small |c|^2 terms: less cancellation in the expansion
+        r = radii.to(x.dtype).expand(bsz, n)[..., None]
+        sq = (x * x).sum(-1, keepdim=True) - r * r
+        one = torch.ones_like(r)
+        a = torch.cat([-2.0 * x, -2.0 * r, sq, one], -1)  # (B, S, 6)
+        bt = torch.cat([x, r, one, sq], -1).transpose(1, 2)  # (B, 6, S)
+        unlisted = torch.full((n, n), 1e30, dtype=x.dtype, device=x.device)
+        unlisted[pairs[:, 0], pairs[:, 1]] = 0.0
+        slack = 1e-6  # m^2: ~2.5e-5 m of distance at 2 cm, far above the rounding (~1e-8 m^2)
+        keys = [pairs.new_zeros(0)]
+        for r0, r1, c0, c1 in _pair_blocks(pairs, n, blocks=2):
+            h, w = r1 - r0, c1 - c0
+            # bmm then an in-place add: baddbmm's broadcast copy of the (S, S) input is slower.
+            gap2 = torch.bmm(a[:, r0:r1], bt[:, :, c0:c1]).add_(unlisted[r0:r1, c0:c1]).view(bsz * h, w)
+            rows = torch.nonzero(gap2.amin(1) < slack).squeeze(-1)
+            sub, jj = torch.nonzero(gap2.index_select(0, rows) < slack, as_tuple=True)
+            row = rows.index_select(0, sub)
+            keys.append(((row // h) * n + r0 + row % h) * n + c0 + jj)
+        key = torch.sort(torch.cat(keys)).values  # (b, i, j) in row-major order
+        bi, i, j = key // (n * n), (key // n) % n, key % n
+    flat = centers.reshape(bsz * n, 3)
+    ov = sphere_overlap(flat.index_select(0, bi * n + i), radii.index_select(0, i),
+                        flat.index_select(0, bi * n + j), radii.index_select(0, j))
+    return centers.new_zeros(bsz).index_add(0, bi, ov) + 0.0 * centers.sum((-1, -2))
+
+
+def _pair_blocks(pairs: torch.Tensor, n: int, blocks: int) -> list[tuple[int, int, int, int]]:
+    """Row blocks ``[r0, r1) x [c0, c1)`` of the (n, n) sphere matrix that hold all ``pairs``:
+    the rows spanned by the pairs split evenly, each with the column span of its own pairs."""
+    if len(pairs) == 0:
+        return []
+    i, j = pairs[:, 0].tolist(), pairs[:, 1].tolist()
+    lo, hi = min(i), max(i) + 1
+    edges = [lo + round(k * (hi - lo) / blocks) for k in range(blocks + 1)]
+    out = []
+    for r0, r1 in zip(edges[:-1], edges[1:]):
+        cols = [jb for ib, jb in zip(i, j) if r0 <= ib < r1]
+        if cols:
+            out.append((r0, r1, min(cols), max(cols) + 1))
+    return out
 
 
 def inter_hand_energy(ca: torch.Tensor, ra: torch.Tensor, cb: torch.Tensor, rb: torch.Tensor) -> torch.Tensor:
@@ -258,6 +311,8 @@ def smooth_normals(sdf, points: torch.Tensor) -> torch.Tensor:
     of a grid SDF's node normals (``node_normals``, ``origin``, ``voxel``, ``shape`` attributes of
     ObjectSDF) with weights that keep their gradient, so force balance can pull contacts along the
     surface. SDFs without a grid fall back to their (detached) query normals."""
+    if hasattr(sdf, "smooth_normals"):  # ObjectSDF: the same interpolation in one grid_sample call
+        return sdf.smooth_normals(points)
     if not all(hasattr(sdf, a) for a in ("node_normals", "origin", "voxel", "shape")):
         return sdf.query(points)[1]
     nodes = sdf.node_normals.reshape(-1, 3)
@@ -282,7 +337,7 @@ def contact_energy(sdf, pads: torch.Tensor, pad_normals: torch.Tensor, region_ma
     Returns ``(distance (B,) = sum |sdf|, align (B,) = sum (1 + n_pad . n_obj), contact points
     (B, K, 3), outward object normals there (B, K, 3), differentiable where the SDF allows,
     signed distance of every region's pad nearest the surface (B, 6))``."""
-    d_all, _ = sdf.query(pads)  # (B, P)
+    d_all = _distance(sdf, pads)  # (B, P)
     masked = torch.where(region_mask[None], d_all.detach().abs()[:, None, :], torch.inf)  # (B, 6, P)
     nearest = masked.argmin(-1)  # (B, 6)
     d = d_all.gather(1, chosen)
@@ -418,7 +473,7 @@ def grasp_energy(obj: ObjectGeometry, hands: list[HandTerms], w: EnergyWeights,
         g = h.model.geometry(h.root, h.q)
         geos.append(g)
         c, r = g["spheres"], h.model.radii
-        d_c, _ = obj.sdf.query(c)
+        d_c = _distance(obj.sdf, c)
         terms["penetration"] = terms["penetration"] + torch.relu(r - d_c).sum(-1)
         near = d_c.detach() < r + opt.near_margin
         terms["object_in_hand"] = terms["object_in_hand"] + object_in_hand_energy(obj.points, c, r, near)

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 import pytest
 import torch
 
@@ -128,3 +130,47 @@ def test_weights_from_dict_rejects_unknown():
     assert E.EnergyWeights.from_dict({"contact": 5}).contact == 5.0
     with pytest.raises(E.EnergyError):
         E.EnergyWeights.from_dict({"nope": 1})
+
+
+def _brute_self_collision(centers, radii, pairs):
+    """Every listed pair, no prefilter: sum_pairs relu(r_i + r_j - |c_i - c_j|)."""
+    ci, cj = centers[:, pairs[:, 0]], centers[:, pairs[:, 1]]
+    dist = ((ci - cj) ** 2).sum(-1).clamp_min(1e-12).sqrt()
+    return torch.relu(radii[pairs[:, 0]] + radii[pairs[:, 1]] - dist).sum(-1)
+
+
+def test_self_collision_prefilter_keeps_every_overlap():
+    hand = E.HandModel(load_builtin("xhand_right"))
+    rng = np.random.default_rng(0)
+    lo, hi = hand.lower.numpy(), hand.upper.numpy()
+    q = torch.as_tensor(lo + (hi - lo) * rng.random((64, hand.num_dofs)), dtype=torch.float32)
+    root = torch.eye(4).expand(64, 4, 4).clone()
+    root[:, :3, 3] = torch.as_tensor(rng.normal(size=(64, 3)) * 0.2, dtype=torch.float32)
+    c = hand.geometry(root, q)["spheres"]
+    # Jitter the centres so that many listed pairs overlap, some only barely.
+    c = (c + torch.as_tensor(rng.normal(size=c.shape) * 0.006, dtype=torch.float32)).requires_grad_(True)
+    got = E.self_collision_energy(c, hand.radii, hand.pairs)
+    (g_got,) = torch.autograd.grad((got * torch.linspace(1, 2, 64)).sum(), c)
+    want = _brute_self_collision(c, hand.radii, hand.pairs)
+    (g_want,) = torch.autograd.grad((want * torch.linspace(1, 2, 64)).sum(), c)
+    assert int((want > 0).sum()) > 32
+    assert torch.allclose(got, want, atol=1e-6, rtol=1e-6)
+    assert torch.allclose(g_got, g_want, atol=1e-5)
+
+
+def test_geometry_equals_per_point_pose_gather():
+    hand = E.HandModel(load_builtin("xhand_right"))
+    rng = np.random.default_rng(1)
+    lo, hi = hand.lower.numpy(), hand.upper.numpy()
+    q = torch.as_tensor(lo + (hi - lo) * rng.random((8, hand.num_dofs)), dtype=torch.float32).requires_grad_(True)
+    root = torch.eye(4).expand(8, 4, 4)
+    got = hand.geometry(root, q)
+    poses = hand.kin.link_poses(q, root)
+    ps, pp = poses[:, hand.sphere_links], poses[:, hand.pad_links]
+    want = {"spheres": E._apply(ps, hand._sph_local), "pads": E._apply(pp, hand._pad_local),
+            "pad_normals": (pp[..., :3, :3] @ hand._pad_nlocal[..., None]).squeeze(-1)}
+    for k in want:
+        assert torch.allclose(got[k], want[k], atol=1e-6)
+        g1 = torch.autograd.grad(got[k].sum(), q, retain_graph=True)[0]
+        g2 = torch.autograd.grad(want[k].sum(), q, retain_graph=True)[0]
+        assert torch.allclose(g1, g2, atol=1e-5)
