@@ -19,12 +19,13 @@ init_random: {distance_min: 0.02, distance_max: 0.05, jitter_deg: 20.0, joint_no
 energy:
   # Collision terms weigh ~2.7x the contact pull (an L1 distance, so pads reach the surface
   # instead of stalling mm away); measured on 8 train objects x 60 seeds: FC 20.7 -> 41.7 %,
-  # contact 57.2 -> 90.0 %, penetration 0.83 -> 0.46 mm against the earlier weights.
+  # contact 57.2 -> 90.0 %, penetration 0.83 -> 0.46 mm against the earlier weights; 300 steps
+  # instead of 200 then gave FC 42.1 -> 45.2 % (500 steps: no further gain on the hard objects).
   weights: {penetration: 4000.0, object_in_hand: 1200.0, self_collision: 4000.0, table: 4000.0, contact: 1500.0,
             align: 1.0, force_closure: 30.0, joint_limits: 100.0, reg: 0.0, inter_hand: 4000.0, closure: 0.0}
   options: {table_margin: 0.0, near_margin: 0.005, fc_model: friction, mu: 0.5, min_force: 0.2, fc_iters: 30,
             closure_cap: 0.01}
-optimizer: {steps: 200, lr_pos: 0.002, lr_rot: 0.01, lr_joint: 0.03, lr_final_frac: 0.05, collision_start: 0.1,
+optimizer: {steps: 300, lr_pos: 0.002, lr_rot: 0.01, lr_joint: 0.03, lr_final_frac: 0.05, collision_start: 0.1,
             ramp_frac: 0.3, n_contacts: 5, resample_every: 10, resample_until: 0.6, patience: 25, tol: 0.001,
             close_frac: 0.3, close_weight: 100.0, seed: 0}
 metrics: {mu: 0.5, n_edges: 8, contact_threshold: 0.005, min_regions: 3, exact_band: 0.003, workers: 1}
