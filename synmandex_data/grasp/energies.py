@@ -369,17 +369,20 @@ def friction_fc_energy(points: torch.Tensor, normals: torch.Tensor, scale: float
     n = -normals
     t1, t2 = _tangents(n)
     basis = torch.stack([n, t1, t2], -2)  # (B, K, 3, 3): rows n, t1, t2
-    arms = points / scale
+    wr = _wrench_basis(points / scale, basis)  # (B, K, 3, 6); its detached values drive the inner loop
     with torch.no_grad():
-        wr = _wrench_basis(arms.detach(), basis.detach())  # (B, K, 3, 6)
-        coef = torch.zeros(*n.shape[:2], 3, dtype=n.dtype, device=n.device)
+        # The refinement is chaotic: any change of rounding here (e.g. a Gram-matrix form of the
+        # gradient) changes its results far beyond float32 rounding, so these are the plain sums;
+        # the speed comes from one product buffer reused by both products and in-place updates.
+        wd = wr.detach()
+        coef = torch.zeros(*wd.shape[:2], 3, dtype=wd.dtype, device=wd.device)
         coef[..., 0] = 1.0
-        lip = wr.square().sum((1, 2, 3)).clamp_min(1e-9)[:, None, None]  # >= largest eigenvalue
+        lip = wd.square().sum((1, 2, 3)).clamp_min(1e-9)[:, None, None]  # >= largest eigenvalue
+        prod = torch.empty_like(wd)
         for _ in range(iters):
-            net = (coef[..., None] * wr).sum((1, 2))  # (B, 6)
-            grad = (wr * net[:, None, None, :]).sum(-1)  # (B, K, 3)
-            coef = _project_cone(coef - grad / lip, mu, min_force)
-    wr = _wrench_basis(arms, basis)
+            net = torch.mul(coef[..., None], wd, out=prod).sum((1, 2))  # (B, 6)
+            grad = torch.mul(wd, net[:, None, None, :], out=prod).sum(-1)  # (B, K, 3)
+            _project_cone(coef.sub_(grad.div_(lip)), mu, min_force, out=coef)
     return (coef[..., None] * wr).sum((1, 2)).norm(dim=-1)
 
 
@@ -389,13 +392,18 @@ def _wrench_basis(arms: torch.Tensor, basis: torch.Tensor) -> torch.Tensor:
     return torch.cat([basis, tau], -1)
 
 
-def _project_cone(coef: torch.Tensor, mu: float, min_force: float) -> torch.Tensor:
-    """Clamp normal magnitudes into [min_force, 1] and tangential parts into the friction disk."""
-    a = coef[..., 0].clamp(min_force, 1.0)
-    t = coef[..., 1:]
-    tn = t.norm(dim=-1, keepdim=True)
-    t = t * torch.clamp(mu * a[..., None] / tn.clamp_min(1e-12), max=1.0)
-    return torch.cat([a[..., None], t], -1)
+def _project_cone(coef: torch.Tensor, mu: float, min_force: float, out: torch.Tensor | None = None) -> torch.Tensor:
+    """Clamp normal magnitudes (coef[..., 0]) into [min_force, 1] and tangential parts (coef[..., 1:])
+    into the friction disk ``|t| <= mu a``; into ``out`` (may be ``coef`` itself: in place, no grad)."""
+    if out is None:
+        out = coef.clone()
+    elif out is not coef:
+        out.copy_(coef)
+    a = out[..., :1].clamp_(min_force, 1.0)
+    t = out[..., 1:]
+    scale = torch.mul(a, mu).div_(torch.linalg.vector_norm(t, dim=-1, keepdim=True).clamp_min_(1e-12))
+    t.mul_(scale.clamp_(max=1.0))  # shrink only tangents outside the disk
+    return out
 
 
 def joint_limit_energy(q: torch.Tensor, lower: torch.Tensor, upper: torch.Tensor) -> torch.Tensor:

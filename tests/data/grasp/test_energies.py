@@ -91,6 +91,61 @@ def test_friction_fc_energy_gradient_moves_contacts_toward_balance():
     assert torch.isfinite(pts.grad).all() and pts.grad.abs().sum() > 0
 
 
+def _plain_friction_fc(points, normals, scale, mu, min_force, iters):
+    """Reference: the frictional FC energy written out plainly (new tensors every step, cat-based
+    cone projection, wrenches built twice), as it was before the in-place inner loop."""
+    n = -normals
+    t1, t2 = E._tangents(n)
+    basis = torch.stack([n, t1, t2], -2)
+    arms = points / scale
+
+    def wrenches(a, b):
+        return torch.cat([b, torch.cross(a[..., None, :].expand_as(b), b, dim=-1)], -1)
+
+    def project(c):
+        a = c[..., 0].clamp(min_force, 1.0)
+        t = c[..., 1:]
+        t = t * torch.clamp(mu * a[..., None] / t.norm(dim=-1, keepdim=True).clamp_min(1e-12), max=1.0)
+        return torch.cat([a[..., None], t], -1)
+
+    with torch.no_grad():
+        wr = wrenches(arms.detach(), basis.detach())
+        coef = torch.zeros(*n.shape[:2], 3)
+        coef[..., 0] = 1.0
+        lip = wr.square().sum((1, 2, 3)).clamp_min(1e-9)[:, None, None]
+        for _ in range(iters):
+            net = (coef[..., None] * wr).sum((1, 2))
+            coef = project(coef - (wr * net[:, None, None, :]).sum(-1) / lip)
+    return (coef[..., None] * wrenches(arms, basis)).sum((1, 2)).norm(dim=-1)
+
+
+@pytest.mark.parametrize("mu,min_force,iters", [(0.5, 0.2, 30), (0.2, 0.0, 7)])
+def test_friction_fc_energy_equals_plain_reference_with_gradient(mu, min_force, iters):
+    # The refinement is chaotic, so the fast inner loop must reproduce the plain one exactly
+    # (same sums in the same order), values and gradients, not just to a tolerance.
+    g = torch.Generator().manual_seed(1)
+    pts = (torch.randn(64, 5, 3, generator=g) * 0.05).requires_grad_(True)
+    nrm = torch.nn.functional.normalize(torch.randn(64, 5, 3, generator=g), dim=-1).requires_grad_(True)
+    fast = E.friction_fc_energy(pts, nrm, 0.1, mu, min_force, iters)
+    ref = _plain_friction_fc(pts, nrm, 0.1, mu, min_force, iters)
+    assert float(ref.detach().min()) > 0.0 and float(ref.detach().max()) > 0.1  # non-trivial contacts
+    assert torch.equal(fast, ref)
+    g_fast = torch.autograd.grad((fast * torch.arange(64.0)).sum(), [pts, nrm])
+    g_ref = torch.autograd.grad((ref * torch.arange(64.0)).sum(), [pts, nrm])
+    assert all(torch.equal(a, b) for a, b in zip(g_fast, g_ref))
+    assert all(bool(x.abs().sum() > 0) for x in g_fast)
+
+
+def test_project_cone_clamps_into_cone_in_place_or_copy():
+    c = torch.tensor([[[1.5, 3.0, 4.0], [0.1, 0.01, 0.0], [0.5, 0.0, 0.0]]])
+    out = E._project_cone(c, 0.5, 0.2)
+    assert torch.equal(c[0, 0], torch.tensor([1.5, 3.0, 4.0]))  # input untouched without out
+    # normal part into [0.2, 1]; tangent scaled onto the disk |t| <= 0.5 a, or kept when inside
+    assert torch.allclose(out[0], torch.tensor([[1.0, 0.3, 0.4], [0.2, 0.01, 0.0], [0.5, 0.0, 0.0]]))
+    again = c.clone()
+    assert E._project_cone(again, 0.5, 0.2, out=again) is again and torch.equal(again, out)
+
+
 def test_joint_limits_and_regularizer(hand):
     q = torch.stack([hand.lower - 0.1, hand.upper])
     e = E.joint_limit_energy(q, hand.lower, hand.upper)
