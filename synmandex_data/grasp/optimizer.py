@@ -22,7 +22,8 @@ import torch
 from synmandex_data.config import known_fields
 from synmandex_envs.robots.transforms import pose_from_pos_rot, rotation_6d_to_matrix
 
-from .energies import EnergyOptions, EnergyWeights, HandModel, HandTerms, ObjectGeometry, grasp_energy
+from .energies import (EnergyOptions, EnergyWeights, HandModel, HandTerms, ObjectGeometry, contact_energy,
+                       force_closure_energy, grasp_energy)
 
 
 class OptimizerError(ValueError):
@@ -117,6 +118,42 @@ def _propose(model: HandModel, contacts: torch.Tensor, gen: torch.Generator) -> 
     return out.to(contacts.device)
 
 
+class _Adam:
+    """Adam over parameter groups ``[{"params": [tensor], "lr": float}]``, the same arithmetic as
+    ``torch.optim.Adam``'s single-tensor path with its defaults (betas 0.9 / 0.999, eps 1e-8, no
+    weight decay), so refinements are bitwise those of ``torch.optim.Adam``. Written out because
+    constructing a ``torch.optim`` optimizer imports ``torch._dynamo`` (~1.7 s once per process)
+    and its ``step`` carries per-call bookkeeping the 200-300 steps here do not need."""
+
+    def __init__(self, groups: list[dict], betas: tuple[float, float] = (0.9, 0.999), eps: float = 1e-8):
+        self.param_groups = groups
+        self.betas, self.eps, self.t = betas, eps, 0
+        self.state = [[(torch.zeros_like(p, memory_format=torch.preserve_format),
+                        torch.zeros_like(p, memory_format=torch.preserve_format)) for p in g["params"]]
+                      for g in groups]
+
+    def zero_grad(self, set_to_none: bool = True) -> None:
+        for g in self.param_groups:
+            for p in g["params"]:
+                p.grad = None
+
+    @torch.no_grad()
+    def step(self) -> None:
+        b1, b2 = self.betas
+        self.t += 1
+        t = float(self.t)  # torch keeps the count as a float32 tensor and reads it with .item()
+        bc1, bc2_sqrt = 1 - b1 ** t, (1 - b2 ** t) ** 0.5
+        for g, states in zip(self.param_groups, self.state):
+            step_size = g["lr"] / bc1
+            for p, (m, v) in zip(g["params"], states):
+                if p.grad is None:
+                    continue
+                grad = p.grad
+                m.lerp_(grad, 1 - b1)
+                v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
+                p.addcdiv_(m, (v.sqrt() / bc2_sqrt).add_(self.eps), value=-step_size)
+
+
 class GraspOptimizer:
     """Refine B seeds of one object for one hand (``{"right": model}``) or two (bimanual)."""
 
@@ -128,6 +165,7 @@ class GraspOptimizer:
         self.weights = weights or EnergyWeights()
         self.cfg = cfg or OptimizerConfig()
         self.options = options or EnergyOptions()
+        self._w_cache: dict[tuple[float, bool], EnergyWeights] = {}
 
     # ------------------------------------------------------------------ pieces
     def _variables(self, init: dict[str, tuple[torch.Tensor, torch.Tensor]]):
@@ -146,10 +184,13 @@ class GraspOptimizer:
     def _weights_at(self, step: int) -> EnergyWeights:
         ramp = max(1, int(self.cfg.ramp_frac * self.cfg.steps))
         f = self.cfg.collision_start + (1 - self.cfg.collision_start) * min(1.0, step / ramp)
-        w = self.weights.scaled(**{t: f for t in COLLISION_TERMS})
-        if self._closing(step):
-            w.closure = self.cfg.close_weight
-        return w
+        key = (f, self._closing(step))
+        if key not in self._w_cache:  # one object per schedule value (constant after the ramp); never mutated
+            w = self.weights.scaled(**{t: f for t in COLLISION_TERMS})
+            if key[1]:
+                w.closure = self.cfg.close_weight
+            self._w_cache[key] = w
+        return self._w_cache[key]
 
     def _closing(self, step: int) -> bool:
         return step >= (1.0 - self.cfg.close_frac) * self.cfg.steps
@@ -162,21 +203,43 @@ class GraspOptimizer:
     def _contact_score(self, terms, w: EnergyWeights) -> torch.Tensor:
         return w.contact * terms["contact"] + w.align * terms["align"] + w.force_closure * terms["force_closure"]
 
+    def _contact_scores(self, vars_, contact_sets: list[dict[str, torch.Tensor]], w: EnergyWeights):
+        """:meth:`_contact_score` (B,) of each contact set at the current variables, without grad:
+        the contact, align and force-closure terms exactly as :func:`grasp_energy` forms them (same
+        calls, same order of sums), from one forward kinematics shared by all sets and without the
+        collision terms the score does not use."""
+        with torch.no_grad():
+            geos = {s: self.models[s].geometry(self._root(v), v["q"]) for s, v in vars_.items()}
+            scores = []
+            for contacts in contact_sets:
+                terms = {"contact": 0.0, "align": 0.0}
+                pts, nrm = [], []
+                for s in vars_:
+                    m, g = self.models[s], geos[s]
+                    dist, align, pads, n_obj, _ = contact_energy(self.obj.sdf, g["pads"], g["pad_normals"],
+                                                                 m.region_mask, contacts[s])
+                    terms["contact"] = terms["contact"] + dist
+                    terms["align"] = terms["align"] + align
+                    pts.append(pads)
+                    nrm.append(n_obj)
+                terms["force_closure"] = force_closure_energy(self.obj, torch.cat(pts, 1), torch.cat(nrm, 1),
+                                                              self.options)
+                scores.append(self._contact_score(terms, w))
+        return scores
+
     def _resample(self, vars_, init, contacts, w, gen):
         """Greedy contact switching: keep a proposal per seed when it lowers the contact score."""
-        with torch.no_grad():
-            _, cur = self._energy(vars_, init, contacts, w)
-            prop = {s: _propose(self.models[s], c, gen) for s, c in contacts.items()}
-            _, new = self._energy(vars_, init, prop, w)
-            better = self._contact_score(new, w) < self._contact_score(cur, w)
+        prop = {s: _propose(self.models[s], c, gen) for s, c in contacts.items()}
+        cur, new = self._contact_scores(vars_, [contacts, prop], w)
+        better = new < cur
         return {s: torch.where(better[:, None], prop[s], c) for s, c in contacts.items()}
 
-    def _optimizer(self, vars_) -> torch.optim.Optimizer:
+    def _optimizer(self, vars_) -> _Adam:
         groups = []
         for v in vars_.values():
             groups += [{"params": [v["pos"]], "lr": self.cfg.lr_pos}, {"params": [v["rot"]], "lr": self.cfg.lr_rot},
                        {"params": [v["q"]], "lr": self.cfg.lr_joint}]
-        opt = torch.optim.Adam(groups)
+        opt = _Adam(groups)
         for g in opt.param_groups:
             g["base_lr"] = g["lr"]
         return opt
@@ -202,6 +265,7 @@ class GraspOptimizer:
         n = bsz.pop()
         if contacts is None:
             contacts = {s: sample_contacts(self.models[s], n, c.n_contacts, gen) for s in sorted(init)}
+        self._w_cache = {}  # cfg / weights may have changed since the last run
         vars_ = self._variables(init)
         opt = self._optimizer(vars_)
         best_e = best = None
@@ -233,15 +297,16 @@ class GraspOptimizer:
         # low-energy state of the ramp phase (collisions cheap) is never returned.
         if w.penetration < self.weights.penetration - 1e-9 and step < self.cfg.steps - 1:
             return best_e, best
-        snap = {s: {k: t.detach().clone() for k, t in v.items()} | {"contacts": contacts[s].clone()}
-                for s, v in vars_.items()}
         if best is None:
+            snap = {s: {k: t.detach().clone() for k, t in v.items()} | {"contacts": contacts[s].clone()}
+                    for s, v in vars_.items()}
             return energy.clone(), snap
         better = energy < best_e
-        for s in snap:
-            for k in snap[s]:
-                m = better.view(-1, *([1] * (snap[s][k].ndim - 1)))
-                best[s][k] = torch.where(m, snap[s][k], best[s][k])
+        for s, v in vars_.items():
+            cur = {"pos": v["pos"], "rot": v["rot"], "q": v["q"], "contacts": contacts[s]}
+            for k, b in best[s].items():
+                # torch.where writes a new tensor, so the current values need no snapshot copy.
+                best[s][k] = torch.where(better.view(-1, *([1] * (b.ndim - 1))), cur[k].detach(), b)
         return torch.where(better, energy, best_e), best
 
     def _project(self, vars_) -> None:

@@ -8,8 +8,8 @@ import torch
 
 from synmandex_data.grasp.energies import EnergyWeights, HandModel, ObjectGeometry
 from synmandex_data.grasp.init import RandomInitConfig, random_wrist_poses
-from synmandex_data.grasp.optimizer import (GraspOptimizer, MetricsConfig, OptimizerConfig, OptimizerError,
-                                            candidate_metrics, sample_contacts)
+from synmandex_data.grasp.optimizer import (GraspOptimizer, MetricsConfig, OptimizerConfig, OptimizerError, _Adam,
+                                            _propose, candidate_metrics, sample_contacts)
 from synmandex_envs.robots.spec import load_builtin
 
 R = 0.04  # = SPHERE_RADIUS of the sphere_on_table fixture (conftest.py)
@@ -111,3 +111,67 @@ def test_bimanual_optimizes_both_hands_and_separates_them(setup):
     assert float(res.terms["inter_hand"].mean()) < 0.2 * float(start["inter_hand"].mean())
     m = candidate_metrics(obj, models, res.roots, res.joints, MetricsConfig())
     assert len(m) == 4
+
+
+def test_adam_is_bitwise_torch_adam():
+    # The optimizer's own Adam must take exactly torch.optim.Adam's steps (refinement is chaotic).
+    g = torch.Generator().manual_seed(0)
+    ps = [torch.randn(7, 3, generator=g) for _ in range(3)]
+    mine = [p.clone().requires_grad_(True) for p in ps]
+    ref = [p.clone().requires_grad_(True) for p in ps]
+    lrs = [0.002, 0.01, 0.03]
+    a = _Adam([{"params": [p], "lr": lr} for p, lr in zip(mine, lrs)])
+    b = torch.optim.Adam([{"params": [p], "lr": lr} for p, lr in zip(ref, lrs)])
+    for step in range(60):
+        for opt, params in ((a, mine), (b, ref)):
+            for grp in opt.param_groups:
+                grp["lr"] *= 0.97  # a decaying schedule, as _set_lr does
+            opt.zero_grad(set_to_none=True)
+            sum(((p - 0.3 * step) ** 3).sum() * (i + 1) for i, p in enumerate(params)).backward()
+            opt.step()
+        assert all(torch.equal(x, y) for x, y in zip(mine, ref)), step
+    assert not torch.equal(mine[0], ps[0])
+
+
+def test_resample_score_equals_full_energy_contact_score(setup):
+    # _resample scores contact sets without the collision terms; the score must be that of the
+    # full grasp_energy terms, bitwise, for one hand and for two.
+    mesh, obj, right, root, q = setup
+    left = HandModel(load_builtin("xhand_left"))
+    for models in ({"right": right}, {"left": left, "right": right}):
+        opt = GraspOptimizer(models, obj, EnergyWeights(), OptimizerConfig(**CFG))
+        init = {s: (root, q) for s in models}
+        vars_ = opt._variables(init)
+        gen = torch.Generator().manual_seed(0)
+        sets = [{s: sample_contacts(m, 8, 5, gen) for s, m in models.items()}]
+        sets.append({s: _propose(models[s], c, gen) for s, c in sets[0].items()})
+        w = opt._weights_at(3)
+        fast = opt._contact_scores(vars_, sets, w)
+        with torch.no_grad():
+            full = [opt._contact_score(opt._energy(vars_, init, c, w)[1], w) for c in sets]
+        assert all(torch.equal(a, b) for a, b in zip(fast, full))
+        assert not torch.equal(full[0], full[1])
+
+
+def test_best_energy_is_minimum_over_closing_steps(setup, monkeypatch):
+    # Each seed returns its lowest full-weight energy of the closing phase (whose weights the
+    # result is scored with): record the per-seed totals of every gradient step and compare.
+    _, obj, model, root, q = setup
+    cfg = OptimizerConfig(**CFG)
+    opt = GraspOptimizer({"right": model}, obj, EnergyWeights(), cfg)
+    totals = []
+    real = opt._energy
+
+    def recording(vars_, init, contacts, w):
+        out = real(vars_, init, contacts, w)
+        if torch.is_grad_enabled():
+            totals.append(out[0].detach().clone())
+        return out
+
+    monkeypatch.setattr(opt, "_energy", recording)
+    res = opt.run({"right": (root, q)})
+    assert len(totals) == res.steps == cfg.steps
+    first_closing = next(s for s in range(cfg.steps) if opt._closing(s))
+    best = torch.stack(totals[first_closing:]).min(0).values
+    assert torch.allclose(res.energy, best, rtol=1e-6, atol=1e-6)
+    assert bool((res.energy < torch.stack(totals[first_closing:])[0]).any())  # it did improve
