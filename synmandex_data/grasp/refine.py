@@ -226,6 +226,37 @@ def summarize_dir(out: Path) -> dict:
             "optimized_per_s": n / max(secs, 1e-9)}
 
 
+def summarize_classes(out: Path) -> dict[str, dict]:
+    """Table-2 columns per object class (manifest ``class_name``; ids not in the manifest are
+    grouped under their name without the trailing ``_NNN``) for one hand-tag folder."""
+    from synmandex_envs.objects import list_objects
+
+    classes = {r.object_id: r.class_name for r in list_objects()}
+    pooled: dict[str, dict] = {}
+    for p in sorted(out.glob("*.json")):
+        summary = json.loads(p.read_text())["summary"]
+        name = classes.get(p.stem, p.stem.rsplit("_", 1)[0])
+        row = pooled.setdefault(name, {"objects": 0, "candidates": 0, "fc_pct": 0.0, "contact_pct": 0.0,
+                                       "penetration_mm_mean": 0.0, "g1_mean": 0.0})
+        row["objects"] += 1
+        row["candidates"] += summary["n"]
+        for k in ("fc_pct", "contact_pct", "penetration_mm_mean", "g1_mean"):
+            row[k] += summary[k] * summary["n"]
+    for row in pooled.values():
+        for k in ("fc_pct", "contact_pct", "penetration_mm_mean", "g1_mean"):
+            row[k] /= max(row["candidates"], 1)
+    return dict(sorted(pooled.items(), key=lambda kv: -kv[1]["fc_pct"]))
+
+
+def _class_lines(tag: str, classes: dict[str, dict]) -> list[str]:
+    lines = ["", f"### {tag} by object class", "", "| class | objects | FC % | Contact % | Pen. (mm) | G1 |",
+             "|---|---|---|---|---|---|"]
+    for name, r in classes.items():
+        lines.append(f"| {name} | {r['objects']} | {r['fc_pct']:.1f} | {r['contact_pct']:.1f} | "
+                     f"{r['penetration_mm_mean']:.2f} | {r['g1_mean']:.4f} |")
+    return lines
+
+
 def write_summary(root: Path, tags: list[str]) -> dict:
     table = {t: summarize_dir(root / t) for t in tags}
     lines = ["| hand | objects | candidates | FC % | Contact % | Pen. (mm) | G1 | opt. grasps/s |",
@@ -234,9 +265,13 @@ def write_summary(root: Path, tags: list[str]) -> dict:
         if r:
             lines.append(f"| {t} | {r['objects']} | {r['candidates']} | {r['fc_pct']:.1f} | {r['contact_pct']:.1f} | "
                          f"{r['penetration_mm_mean']:.2f} | {r['g1_mean']:.4f} | {r['optimized_per_s']:.1f} |")
+    print("\n".join(lines), flush=True)
+    for t, r in table.items():
+        if r:
+            r["classes"] = summarize_classes(root / t)
+            lines += _class_lines(t, r["classes"])
     _atomic_write(root / "summary.json", lambda p: Path(p).write_text(json.dumps(table, indent=2)))
     _atomic_write(root / "summary.md", lambda p: Path(p).write_text("\n".join(lines) + "\n"))
-    print("\n".join(lines), flush=True)
     return table
 
 

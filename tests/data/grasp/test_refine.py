@@ -50,7 +50,10 @@ def test_refine_writes_results_summary_gallery_and_resumes(tmp_path):
     assert len(meta["grasps"]) == 6 and meta["grasps"][0]["provenance"]["source"] == "random"
     row = table["xhand_right_random"]
     assert row["candidates"] == 6 and 0 <= row["fc_pct"] <= 100 and row["penetration_mm_mean"] >= 0
-    assert (tmp_path / "summary.md").read_text().count("xhand_right_random") == 1
+    md = (tmp_path / "summary.md").read_text()
+    assert md.count("| xhand_right_random |") == 1
+    assert "| ball | 1 |" in md and row["classes"]["ball"]["candidates"] == 6  # per-class breakdown
+    assert row["classes"]["ball"]["fc_pct"] == pytest.approx(row["fc_pct"])
     assert (out / "gallery" / "ball_000.png").stat().st_size > 1000
     stamp = (out / "ball_000.npz").stat().st_mtime_ns
     main(_cfg(tmp_path))  # resumable: the finished object is skipped, not recomputed
