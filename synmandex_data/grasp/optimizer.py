@@ -34,7 +34,7 @@ class OptimizerError(ValueError):
 class OptimizerConfig:
     """The refinement schedule (config ``optimizer``); step sizes are Adam learning rates."""
 
-    steps: int = 200
+    steps: int = 300
     lr_pos: float = 0.002
     lr_rot: float = 0.01
     lr_joint: float = 0.03
