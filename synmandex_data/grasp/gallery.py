@@ -61,3 +61,37 @@ def grasp_gallery(asset, grasps: list, models: dict, path: str | Path, top_k: in
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return path
+
+
+def summary_chart(table: dict[str, dict], path: str | Path) -> Path | None:
+    """Write ``path`` (PNG): FC % and contact % per object class, one bar group per hand tag
+    (``table``: tag -> summary row with a ``classes`` breakdown, as ``refine.write_summary``
+    builds it); dashed lines mark the Optimization-only targets (FC 75 %, contact 70 %)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tags = [t for t, r in table.items() if r and r.get("classes")]
+    if not tags:
+        return None
+    names = sorted({c for t in tags for c in table[t]["classes"]})
+    fig, axes = plt.subplots(2, 1, figsize=(max(8, 0.45 * len(names) * len(tags) + 3), 7), sharex=True)
+    width = 0.8 / len(tags)
+    x = np.arange(len(names))
+    for ax, key, target, label in ((axes[0], "fc_pct", 75.0, "FC (%)"), (axes[1], "contact_pct", 70.0, "Contact (%)")):
+        for k, t in enumerate(tags):
+            vals = [table[t]["classes"].get(n, {}).get(key, np.nan) for n in names]
+            ax.bar(x + (k - (len(tags) - 1) / 2) * width, vals, width,
+                   label=f"{t} (all: {table[t][key]:.1f})")
+        ax.axhline(target, color="k", ls="--", lw=0.8)
+        ax.set_ylabel(label)
+        ax.set_ylim(0, 100)
+        ax.legend(fontsize=7, loc="lower right")
+    axes[1].set_xticks(x, names, rotation=60, ha="right", fontsize=8)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

@@ -272,6 +272,9 @@ def write_summary(root: Path, tags: list[str]) -> dict:
             lines += _class_lines(t, r["classes"])
     _atomic_write(root / "summary.json", lambda p: Path(p).write_text(json.dumps(table, indent=2)))
     _atomic_write(root / "summary.md", lambda p: Path(p).write_text("\n".join(lines) + "\n"))
+    from .gallery import summary_chart
+
+    summary_chart(table, root / "summary.png")
     return table
 
 

@@ -54,6 +54,7 @@ def test_refine_writes_results_summary_gallery_and_resumes(tmp_path):
     assert md.count("| xhand_right_random |") == 1
     assert "| ball | 1 |" in md and row["classes"]["ball"]["candidates"] == 6  # per-class breakdown
     assert row["classes"]["ball"]["fc_pct"] == pytest.approx(row["fc_pct"])
+    assert (tmp_path / "summary.png").stat().st_size > 1000
     assert (out / "gallery" / "ball_000.png").stat().st_size > 1000
     stamp = (out / "ball_000.npz").stat().st_mtime_ns
     main(_cfg(tmp_path))  # resumable: the finished object is skipped, not recomputed
