@@ -6,7 +6,10 @@ random seeds are drawn, ``GraspOptimizer.run`` is timed (``--repeats`` runs, med
 Table-2 metrics of the refined batch (exact SDF near the surface + Q1 of the active contacts)
 are timed. Peak memory is the process's maximum resident set size.
 
-    python benchmarks/grasp_refine.py [--objects ball_000 box_003] [--seeds 240] [--threads 1] [--device cpu]
+``--workers 2`` runs the same object list in two spawned processes at once (one per core, as
+``refine workers=2`` does) and adds their rates: the machine's throughput with both cores busy.
+
+    python benchmarks/grasp_refine.py [--objects ball_000 box_003] [--seeds 240] [--threads 1] [--workers 1]
 """
 from __future__ import annotations
 
@@ -59,6 +62,16 @@ def bench_object(object_id: str, cfg, models, device, repeats: int) -> dict:
             "q1_per_s": len(sets) / max(q1_s, 1e-9), "fc_pct": 100 * sum(m.force_closure for m in metrics) / n}
 
 
+def run_objects(objects: list[str], seeds: int, threads: int, device_name: str, repeats: int) -> tuple[list[dict], float]:
+    """bench_object over ``objects`` in this process; rows and peak RSS (MB)."""
+    torch.set_num_threads(threads)
+    cfg = load_config("refine", [f"n_seeds={seeds}", f"device={device_name}"])
+    device = torch.device(device_name)
+    models = hand_models(cfg, device)
+    rows = [bench_object(o, cfg, models, device, repeats) for o in objects]
+    return rows, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--objects", nargs="+", default=["ball_000", "box_003"])
@@ -66,22 +79,32 @@ def main() -> None:
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--device", default="cpu")
+    ap.add_argument("--workers", type=int, default=1)
     args = ap.parse_args()
-    torch.set_num_threads(args.threads)
-    cfg = load_config("refine", [f"n_seeds={args.seeds}", f"device={args.device}"])
-    device = torch.device(args.device)
-    models = hand_models(cfg, device)
-    print(f"device={device} threads={torch.get_num_threads()} seeds={args.seeds} "
+    cfg = load_config("refine", [f"n_seeds={args.seeds}"])
+    print(f"device={args.device} threads={args.threads} workers={args.workers} seeds={args.seeds} "
           f"steps={cfg.optimizer.steps} (default schedule)")
-    rows = [bench_object(o, cfg, models, device, args.repeats) for o in args.objects]
-    for r in rows:
-        print(f"{r['object']:12s} steps {r['steps']:4d}  optimize {r['opt_s']:7.2f} s  "
-              f"{r['grasps_per_s']:7.1f} grasps/s  metrics {r['metrics_s']:6.2f} s  Q1 {r['q1_per_s']:7.1f} /s  "
-              f"FC {r['fc_pct']:.1f} %")
-    total = sum(args.seeds for _ in rows) / sum(r["opt_s"] for r in rows)
-    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"overall {total:.1f} optimized grasps/s; peak RSS {peak_mb:.0f} MB"
-          + (f"; peak CUDA {torch.cuda.max_memory_allocated() / 2**20:.0f} MB" if device.type == "cuda" else ""))
+    job = (args.objects, args.seeds, args.threads, args.device, args.repeats)
+    if args.workers == 1:
+        results = [run_objects(*job)]
+    else:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(args.workers, mp_context=mp.get_context("spawn")) as pool:
+            results = list(pool.map(run_objects, *[[x] * args.workers for x in job]))
+    rates = []
+    for w, (rows, peak_mb) in enumerate(results):
+        for r in rows:
+            print(f"[worker {w}] {r['object']:12s} steps {r['steps']:4d}  optimize {r['opt_s']:7.2f} s  "
+                  f"{r['grasps_per_s']:7.1f} grasps/s  metrics {r['metrics_s']:6.2f} s  Q1 {r['q1_per_s']:7.1f} /s  "
+                  f"FC {r['fc_pct']:.1f} %")
+        rate = len(rows) * args.seeds / sum(r["opt_s"] for r in rows)
+        rates.append(rate)
+        print(f"[worker {w}] {rate:.1f} optimized grasps/s; peak RSS {peak_mb:.0f} MB")
+    q1 = statistics.median(r["q1_per_s"] for rows, _ in results for r in rows)
+    print(f"overall {sum(rates):.1f} optimized grasps/s with {args.workers} process(es) at once "
+          f"(median per process {statistics.median(rates):.1f}); Q1 median {q1:.1f} evaluations/s per process")
 
 
 if __name__ == "__main__":
