@@ -219,15 +219,28 @@ def object_in_hand_energy(obj_points: torch.Tensor, centers: torch.Tensor, radii
 
     ``near`` (B, S) bool restricts the sum to spheres that can hold object points (e.g. those
     with ``sdf(c) < r + margin``); an object point inside a sphere implies ``sdf(c) < r``, so the
-    restriction only drops exact zeros and keeps the cost at the few spheres touching the object."""
+    restriction only drops exact zeros and keeps the cost at the few spheres touching the object.
+
+    A gradient-free pass over the near spheres finds the (sphere, point) pairs that overlap; only
+    those are recomputed with gradients (the other pairs add exact zeros), so the backward pass
+    never touches the full (near spheres x points) distance matrix."""
+    bsz, n_s = centers.shape[:2]
     if near is None:
-        near = torch.ones(centers.shape[:2], dtype=torch.bool, device=centers.device)
-    b, s = torch.nonzero(near, as_tuple=True)
-    out = centers.new_zeros(centers.shape[0])
-    if len(b) == 0:
-        return out + 0.0 * centers.sum((-1, -2))  # keep the graph connected
-    dist = torch.cdist(centers[b, s][None], obj_points[None])[0]  # (M, N)
-    return out.index_add(0, b, torch.relu(radii[s, None] - dist).sum(-1))
+        near = torch.ones(bsz, n_s, dtype=torch.bool, device=centers.device)
+    flat_near = torch.nonzero(near.reshape(-1)).squeeze(-1)  # indices into B * S
+    out = centers.new_zeros(bsz)
+    keep_graph = 0.0 * centers.sum((-1, -2))
+    if len(flat_near) == 0:
+        return out + keep_graph
+    flat = centers.reshape(bsz * n_s, 3)
+    r_flat = radii.repeat(bsz)
+    with torch.no_grad():
+        dist = torch.cdist(flat.detach().index_select(0, flat_near)[None], obj_points[None])[0]  # (M, N)
+        row, col = torch.nonzero(dist < r_flat.index_select(0, flat_near)[:, None], as_tuple=True)
+        sphere = flat_near.index_select(0, row)
+    diff = flat.index_select(0, sphere) - obj_points.index_select(0, col)
+    d = (diff * diff).sum(-1).clamp_min(1e-12).sqrt()
+    return out.index_add(0, sphere // n_s, torch.relu(r_flat.index_select(0, sphere) - d)) + keep_graph
 
 
 def sphere_overlap(ca: torch.Tensor, ra: torch.Tensor, cb: torch.Tensor, rb: torch.Tensor) -> torch.Tensor:

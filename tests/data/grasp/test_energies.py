@@ -229,3 +229,21 @@ def test_geometry_equals_per_point_pose_gather():
         g1 = torch.autograd.grad(got[k].sum(), q, retain_graph=True)[0]
         g2 = torch.autograd.grad(want[k].sum(), q, retain_graph=True)[0]
         assert torch.allclose(g1, g2, atol=1e-5)
+
+
+def test_object_in_hand_sparse_pass_equals_dense_sum_and_gradient():
+    # The no-grad prefilter must keep every overlapping (sphere, point) pair: value and gradient
+    # equal the dense sum over all near spheres and all points.
+    g = torch.Generator().manual_seed(0)
+    points = torch.randn(300, 3, generator=g) * 0.03
+    centers = (torch.randn(16, 20, 3, generator=g) * 0.03).requires_grad_(True)
+    radii = 0.004 + 0.01 * torch.rand(20, generator=g)
+    near = torch.rand(16, 20, generator=g) < 0.7
+    got = E.object_in_hand_energy(points, centers, radii, near)
+    (g_got,) = torch.autograd.grad(got.sum(), centers)
+    dist = (centers[:, :, None, :] - points[None, None]).norm(dim=-1)  # (B, S, N)
+    want = (torch.relu(radii[None, :, None] - dist) * near[..., None]).sum((-1, -2))
+    (g_want,) = torch.autograd.grad(want.sum(), centers)
+    assert float(want.detach().min()) >= 0 and int((want > 0).sum()) > 8
+    assert torch.allclose(got, want, atol=1e-7)
+    assert torch.allclose(g_got, g_want, atol=1e-6)
