@@ -76,7 +76,7 @@ def summary_chart(table: dict[str, dict], path: str | Path) -> Path | None:
     if not tags:
         return None
     names = sorted({c for t in tags for c in table[t]["classes"]})
-    fig, axes = plt.subplots(2, 1, figsize=(max(8, 0.45 * len(names) * len(tags) + 3), 7), sharex=True)
+    fig, axes = plt.subplots(2, 1, figsize=(min(18.0, max(8.0, 0.18 * len(names) * len(tags) + 3)), 7), sharex=True)
     width = 0.8 / len(tags)
     x = np.arange(len(names))
     for ax, key, target, label in ((axes[0], "fc_pct", 75.0, "FC (%)"), (axes[1], "contact_pct", 70.0, "Contact (%)")):
@@ -87,7 +87,7 @@ def summary_chart(table: dict[str, dict], path: str | Path) -> Path | None:
         ax.axhline(target, color="k", ls="--", lw=0.8)
         ax.set_ylabel(label)
         ax.set_ylim(0, 100)
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     axes[1].set_xticks(x, names, rotation=60, ha="right", fontsize=8)
     fig.tight_layout()
     path = Path(path)
