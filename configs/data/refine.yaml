@@ -24,7 +24,9 @@ energy:
   weights: {penetration: 4000.0, object_in_hand: 1200.0, self_collision: 4000.0, table: 4000.0, contact: 1500.0,
             align: 1.0, force_closure: 30.0, joint_limits: 100.0, reg: 0.0, inter_hand: 4000.0, closure: 0.0}
   options: {table_margin: 0.0, near_margin: 0.005, fc_model: friction, mu: 0.5, min_force: 0.2, fc_iters: 30,
-            closure_cap: 0.01}
+            closure_cap: 0.01, penetration_knee: 0.0}
+  # penetration_knee 0.005 (depth x costs x (1 + x / 0.005)) halves thin-wall penetration (vase,
+  # pitcher, mug, bowl: 1.99 -> 0.90 mm) but costs 2-6 points of FC, so it is off by default.
 optimizer: {steps: 300, lr_pos: 0.002, lr_rot: 0.01, lr_joint: 0.03, lr_final_frac: 0.05, collision_start: 0.1,
             ramp_frac: 0.3, n_contacts: 5, resample_every: 10, resample_until: 0.6, patience: 25, tol: 0.001,
             close_frac: 0.3, close_weight: 100.0, seed: 0}

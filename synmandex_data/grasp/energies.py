@@ -436,7 +436,11 @@ def regularizer(root: torch.Tensor, q: torch.Tensor, root_init: torch.Tensor, q_
 class EnergyOptions:
     """Non-weight energy settings (config ``energy``): table clearance (m), the SDF-error margin of
     the object-in-hand check (m), force-closure model (``friction``, ``dfc`` or ``qfc``), friction
-    coefficient, minimum normal-force share and inner iterations of the frictional model."""
+    coefficient, minimum normal-force share and inner iterations of the frictional model, the cap
+    (m) of the closure term, and the penetration knee (m): with ``k > 0`` a sphere depth ``x``
+    costs ``x (1 + x / k)`` instead of ``x``, so the push-out grows with depth and the chosen
+    pads' pull toward the surface (an L1 pull of constant strength) cannot hold a sphere deep
+    inside a thin wall; 0 keeps the linear depth."""
 
     table_margin: float = 0.0
     near_margin: float = 0.005
@@ -445,6 +449,7 @@ class EnergyOptions:
     min_force: float = 0.2
     fc_iters: int = 30
     closure_cap: float = 0.01
+    penetration_knee: float = 0.0
 
     def __post_init__(self):
         if self.fc_model not in FC_MODELS:
@@ -495,7 +500,10 @@ def grasp_energy(obj: ObjectGeometry, hands: list[HandTerms], w: EnergyWeights,
         geos.append(g)
         c, r = g["spheres"], h.model.radii
         d_c = _distance(obj.sdf, c)
-        terms["penetration"] = terms["penetration"] + torch.relu(r - d_c).sum(-1)
+        depth = torch.relu(r - d_c)
+        if opt.penetration_knee > 0:  # slope 1 at the surface, growing with depth (see EnergyOptions)
+            depth = depth * (1.0 + depth / opt.penetration_knee)
+        terms["penetration"] = terms["penetration"] + depth.sum(-1)
         near = d_c.detach() < r + opt.near_margin
         terms["object_in_hand"] = terms["object_in_hand"] + object_in_hand_energy(obj.points, c, r, near)
         terms["self_collision"] = terms["self_collision"] + self_collision_energy(c, r, h.model.pairs)

@@ -247,3 +247,15 @@ def test_object_in_hand_sparse_pass_equals_dense_sum_and_gradient():
     assert float(want.detach().min()) >= 0 and int((want > 0).sum()) > 8
     assert torch.allclose(got, want, atol=1e-7)
     assert torch.allclose(g_got, g_want, atol=1e-6)
+
+
+def test_penetration_knee_costs_depth_times_one_plus_depth_over_knee(sphere_obj, hand):
+    root = _root_at(0.0)  # palm at the object centre: many spheres deep inside
+    q = hand.open_pose[None]
+    h = E.HandTerms(hand, root, q, root, q, torch.zeros(1, 4, dtype=torch.long))
+    depth = torch.relu(hand.radii - E._distance(sphere_obj.sdf, hand.geometry(root, q)["spheres"]))
+    _, linear = E.grasp_energy(sphere_obj, [h], E.EnergyWeights())
+    _, kneed = E.grasp_energy(sphere_obj, [h], E.EnergyWeights(), E.EnergyOptions(penetration_knee=0.005))
+    assert float(linear["penetration"]) == pytest.approx(float(depth.sum()), rel=1e-5)
+    assert float(kneed["penetration"]) == pytest.approx(float((depth * (1 + depth / 0.005)).sum()), rel=1e-5)
+    assert float(kneed["penetration"]) > 2 * float(linear["penetration"])  # centimetre depths: much dearer
