@@ -149,7 +149,7 @@ def _reference_link_poses(spec, q: torch.Tensor, root: torch.Tensor) -> torch.Te
     eye = torch.eye(4, dtype=q.dtype)
     for j in spec.topological_joints():
         origin = torch.as_tensor(pose_np(j.origin_xyz, j.origin_rpy), dtype=q.dtype)
-        axis = torch.as_tensor(np.asarray(j.axis, float) / np.linalg.norm(j.axis), dtype=q.dtype)
+        axis = torch.as_tensor(np.asarray(j.axis, float) / max(np.linalg.norm(j.axis), 1e-12), dtype=q.dtype)
         motion = eye.expand(len(q), 4, 4).clone()
         if j.type == "revolute":
             skew = torch.zeros(3, 3, dtype=q.dtype)
