@@ -209,42 +209,44 @@ def summarize_grasps(grasps: list[RefinedGrasp]) -> dict:
             "g1_mean": float(np.mean([max(x.q1, 0.0) for x in m])), "outcomes": fails}
 
 
+TABLE2_KEYS = ("fc_pct", "contact_pct", "penetration_mm_mean", "g1_mean")
+
+
+def _pool(summaries: list[dict]) -> dict:
+    """Candidate-weighted Table-2 columns over per-object summaries (``summarize_grasps`` rows)."""
+    n = sum(s["n"] for s in summaries)
+    return {"objects": len(summaries), "candidates": n,
+            **{k: sum(s[k] * s["n"] for s in summaries) / max(n, 1) for k in TABLE2_KEYS}}
+
+
 def summarize_dir(out: Path) -> dict:
-    """Pool every object's candidates of one hand-tag folder into one Table-2 row."""
+    """Pool every object's candidates of one hand-tag folder into one Table-2 row, with the
+    outcome counts, the per-process optimization rate and a per-class breakdown (``classes``)."""
     rows = [json.loads(p.read_text()) for p in sorted(out.glob("*.json"))]
     if not rows:
         return {}
-    n = sum(r["summary"]["n"] for r in rows)
-    agg = {k: sum(r["summary"][k] * r["summary"]["n"] for r in rows) / n
-           for k in ("fc_pct", "contact_pct", "penetration_mm_mean", "g1_mean")}
     outcomes: dict[str, int] = {}
     for r in rows:
         for k, v in r["summary"]["outcomes"].items():
             outcomes[k] = outcomes.get(k, 0) + v
+    pooled = _pool([r["summary"] for r in rows])
     secs = sum(r["opt_seconds"] for r in rows)
-    return {"objects": len(rows), "candidates": n, **agg, "outcomes": outcomes,
-            "optimized_per_s": n / max(secs, 1e-9)}
+    return {**pooled, "outcomes": outcomes, "optimized_per_s": pooled["candidates"] / max(secs, 1e-9),
+            "classes": summarize_classes(rows)}
 
 
-def summarize_classes(out: Path) -> dict[str, dict]:
+def summarize_classes(rows: list[dict]) -> dict[str, dict]:
     """Table-2 columns per object class (manifest ``class_name``; ids not in the manifest are
-    grouped under their name without the trailing ``_NNN``) for one hand-tag folder."""
+    grouped under their name without the trailing ``_NNN``), best FC first; ``rows`` are the
+    per-object result records of one hand-tag folder."""
     from synmandex_envs.objects import list_objects
 
     classes = {r.object_id: r.class_name for r in list_objects()}
-    pooled: dict[str, dict] = {}
-    for p in sorted(out.glob("*.json")):
-        summary = json.loads(p.read_text())["summary"]
-        name = classes.get(p.stem, p.stem.rsplit("_", 1)[0])
-        row = pooled.setdefault(name, {"objects": 0, "candidates": 0, "fc_pct": 0.0, "contact_pct": 0.0,
-                                       "penetration_mm_mean": 0.0, "g1_mean": 0.0})
-        row["objects"] += 1
-        row["candidates"] += summary["n"]
-        for k in ("fc_pct", "contact_pct", "penetration_mm_mean", "g1_mean"):
-            row[k] += summary[k] * summary["n"]
-    for row in pooled.values():
-        for k in ("fc_pct", "contact_pct", "penetration_mm_mean", "g1_mean"):
-            row[k] /= max(row["candidates"], 1)
+    groups: dict[str, list[dict]] = {}
+    for r in rows:
+        oid = r["object_id"]
+        groups.setdefault(classes.get(oid, oid.rsplit("_", 1)[0]), []).append(r["summary"])
+    pooled = {name: _pool(summaries) for name, summaries in groups.items()}
     return dict(sorted(pooled.items(), key=lambda kv: -kv[1]["fc_pct"]))
 
 
@@ -268,7 +270,6 @@ def write_summary(root: Path, tags: list[str]) -> dict:
     print("\n".join(lines), flush=True)
     for t, r in table.items():
         if r:
-            r["classes"] = summarize_classes(root / t)
             lines += _class_lines(t, r["classes"])
     _atomic_write(root / "summary.json", lambda p: Path(p).write_text(json.dumps(table, indent=2)))
     _atomic_write(root / "summary.md", lambda p: Path(p).write_text("\n".join(lines) + "\n"))
@@ -294,12 +295,18 @@ def _process_object(object_id: str, models: dict[str, HandModel], cfg: DictConfi
 _WORKER: dict = {}
 
 
+def _setup_process(cfg: DictConfig) -> tuple[torch.device, dict[str, HandModel]]:
+    """Torch threads of this process, the device and the hand models of ``cfg``."""
+    torch.set_num_threads(int(cfg.threads))
+    device = torch.device(cfg.device)
+    return device, hand_models(cfg, device)
+
+
 def _worker_init(cfg_dict: dict) -> None:
     """Per worker process: its config, torch threads and hand models (built once, reused)."""
     cfg = OmegaConf.create(cfg_dict)
-    torch.set_num_threads(int(cfg.threads))
-    device = torch.device(cfg.device)
-    _WORKER.update(cfg=cfg, device=device, models=hand_models(cfg, device))
+    device, models = _setup_process(cfg)
+    _WORKER.update(cfg=cfg, device=device, models=models)
 
 
 def _worker_run(object_id: str, out: str) -> str:
@@ -323,9 +330,7 @@ def main(cfg: DictConfig) -> dict:
     todo = [o for o in select_objects(cfg)
             if not ((out / f"{o}.npz").is_file() and (out / f"{o}.json").is_file())]  # resumable
     if workers == 1 or len(todo) <= 1:
-        torch.set_num_threads(int(cfg.threads))
-        device = torch.device(cfg.device)
-        models = hand_models(cfg, device)
+        device, models = _setup_process(cfg)
         for object_id in tqdm(todo, desc=f"refine {tag}"):
             _process_object(object_id, models, cfg, device, out)
     else:
