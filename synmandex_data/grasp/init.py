@@ -103,7 +103,7 @@ def random_wrist_poses(model: HandModel, mesh: trimesh.Trimesh, obj: ObjectGeome
         clearance = (obj.height(centers) - model.radii).min(1).values.cpu().numpy()
     ok = clearance >= cfg.table_clearance
     order = np.concatenate([np.flatnonzero(ok), np.flatnonzero(~ok)[np.argsort(-clearance[~ok], kind="stable")]])
-    keep = torch.as_tensor(np.sort(order[:n]) if ok.sum() >= n else order[:n], device=root.device)
+    keep = torch.as_tensor(order[:n], device=root.device)  # clearing draws first, in draw order
     return root.index_select(0, keep), q.index_select(0, keep)
 
 
