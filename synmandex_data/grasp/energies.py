@@ -482,6 +482,27 @@ class HandTerms:
     contacts: torch.Tensor
 
 
+def contact_terms(obj: ObjectGeometry, hands: list[tuple[HandModel, dict[str, torch.Tensor], torch.Tensor]],
+                  opt: EnergyOptions) -> dict[str, torch.Tensor]:
+    """``contact``, ``align`` and ``closure`` summed over the hands and ``force_closure`` on the
+    union of their chosen pads, each (B,); ``hands``: (model, its :meth:`HandModel.geometry`,
+    chosen pads (B, K)) per hand. Shared by :func:`grasp_energy` and the optimizer's contact
+    resampling, so both score a contact set the same way."""
+    terms: dict[str, torch.Tensor] = {}
+    fc_pts, fc_nrm = [], []
+    for model, g, chosen in hands:
+        dist, align, pads, n_obj, d_reg = contact_energy(obj.sdf, g["pads"], g["pad_normals"], model.region_mask,
+                                                         chosen)
+        present = model.region_mask.any(1)
+        for k, v in (("closure", d_reg.abs().clamp(max=opt.closure_cap)[:, present].sum(-1)),
+                     ("contact", dist), ("align", align)):
+            terms[k] = terms.get(k, 0.0) + v
+        fc_pts.append(pads)
+        fc_nrm.append(n_obj)
+    terms["force_closure"] = force_closure_energy(obj, torch.cat(fc_pts, 1), torch.cat(fc_nrm, 1), opt)
+    return terms
+
+
 def grasp_energy(obj: ObjectGeometry, hands: list[HandTerms], w: EnergyWeights,
                  opt: EnergyOptions | None = None) -> tuple[torch.Tensor, dict[str, torch.Tensor]]:
     """Total weighted energy (B,) and the unweighted terms (each (B,)) for one or two hands.
@@ -494,7 +515,7 @@ def grasp_energy(obj: ObjectGeometry, hands: list[HandTerms], w: EnergyWeights,
     if not 1 <= len(hands) <= 2:
         raise EnergyError(f"grasp_energy takes one or two hands, got {len(hands)}")
     terms = {t: 0.0 for t in TERMS}
-    fc_pts, fc_nrm, geos = [], [], []
+    geos = []
     for h in hands:
         g = h.model.geometry(h.root, h.q)
         geos.append(g)
@@ -508,17 +529,9 @@ def grasp_energy(obj: ObjectGeometry, hands: list[HandTerms], w: EnergyWeights,
         terms["object_in_hand"] = terms["object_in_hand"] + object_in_hand_energy(obj.points, c, r, near)
         terms["self_collision"] = terms["self_collision"] + self_collision_energy(c, r, h.model.pairs)
         terms["table"] = terms["table"] + table_energy(obj, c, r, opt.table_margin)
-        dist, align, pads, n_obj, d_reg = contact_energy(obj.sdf, g["pads"], g["pad_normals"],
-                                                         h.model.region_mask, h.contacts)
-        present = h.model.region_mask.any(1)
-        terms["closure"] = terms["closure"] + d_reg.abs().clamp(max=opt.closure_cap)[:, present].sum(-1)
-        terms["contact"] = terms["contact"] + dist
-        terms["align"] = terms["align"] + align
-        fc_pts.append(pads)
-        fc_nrm.append(n_obj)
         terms["joint_limits"] = terms["joint_limits"] + joint_limit_energy(h.q, h.model.lower, h.model.upper)
         terms["reg"] = terms["reg"] + regularizer(h.root, h.q, h.root_init, h.q_init)
-    terms["force_closure"] = force_closure_energy(obj, torch.cat(fc_pts, 1), torch.cat(fc_nrm, 1), opt)
+    terms.update(contact_terms(obj, [(h.model, g, h.contacts) for h, g in zip(hands, geos)], opt))
     if len(hands) == 2:
         terms["inter_hand"] = inter_hand_energy(geos[0]["spheres"], hands[0].model.radii,
                                                 geos[1]["spheres"], hands[1].model.radii)

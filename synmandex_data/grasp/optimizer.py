@@ -22,8 +22,8 @@ import torch
 from synmandex_data.config import known_fields
 from synmandex_envs.robots.transforms import pose_from_pos_rot, rotation_6d_to_matrix
 
-from .energies import (EnergyOptions, EnergyWeights, HandModel, HandTerms, ObjectGeometry, contact_energy,
-                       force_closure_energy, grasp_energy)
+from .energies import (EnergyOptions, EnergyWeights, HandModel, HandTerms, ObjectGeometry, contact_terms,
+                       grasp_energy)
 
 
 class OptimizerError(ValueError):
@@ -205,27 +205,13 @@ class GraspOptimizer:
 
     def _contact_scores(self, vars_, contact_sets: list[dict[str, torch.Tensor]], w: EnergyWeights):
         """:meth:`_contact_score` (B,) of each contact set at the current variables, without grad:
-        the contact, align and force-closure terms exactly as :func:`grasp_energy` forms them (same
-        calls, same order of sums), from one forward kinematics shared by all sets and without the
-        collision terms the score does not use."""
+        the contact terms of :func:`grasp_energy` (:func:`contact_terms`), from one forward
+        kinematics shared by all sets and without the collision terms the score does not use."""
         with torch.no_grad():
             geos = {s: self.models[s].geometry(self._root(v), v["q"]) for s, v in vars_.items()}
-            scores = []
-            for contacts in contact_sets:
-                terms = {"contact": 0.0, "align": 0.0}
-                pts, nrm = [], []
-                for s in vars_:
-                    m, g = self.models[s], geos[s]
-                    dist, align, pads, n_obj, _ = contact_energy(self.obj.sdf, g["pads"], g["pad_normals"],
-                                                                 m.region_mask, contacts[s])
-                    terms["contact"] = terms["contact"] + dist
-                    terms["align"] = terms["align"] + align
-                    pts.append(pads)
-                    nrm.append(n_obj)
-                terms["force_closure"] = force_closure_energy(self.obj, torch.cat(pts, 1), torch.cat(nrm, 1),
-                                                              self.options)
-                scores.append(self._contact_score(terms, w))
-        return scores
+            return [self._contact_score(contact_terms(self.obj, [(self.models[s], geos[s], c[s]) for s in vars_],
+                                                      self.options), w)
+                    for c in contact_sets]
 
     def _resample(self, vars_, init, contacts, w, gen):
         """Greedy contact switching: keep a proposal per seed when it lowers the contact score."""
