@@ -118,42 +118,6 @@ def _propose(model: HandModel, contacts: torch.Tensor, gen: torch.Generator) -> 
     return out.to(contacts.device)
 
 
-class _Adam:
-    """Adam over parameter groups ``[{"params": [tensor], "lr": float}]``, the same arithmetic as
-    ``torch.optim.Adam``'s single-tensor path with its defaults (betas 0.9 / 0.999, eps 1e-8, no
-    weight decay), so refinements are bitwise those of ``torch.optim.Adam``. Written out because
-    constructing a ``torch.optim`` optimizer imports ``torch._dynamo`` (~1.7 s once per process)
-    and its ``step`` carries per-call bookkeeping the 200-300 steps here do not need."""
-
-    def __init__(self, groups: list[dict], betas: tuple[float, float] = (0.9, 0.999), eps: float = 1e-8):
-        self.param_groups = groups
-        self.betas, self.eps, self.t = betas, eps, 0
-        self.state = [[(torch.zeros_like(p, memory_format=torch.preserve_format),
-                        torch.zeros_like(p, memory_format=torch.preserve_format)) for p in g["params"]]
-                      for g in groups]
-
-    def zero_grad(self, set_to_none: bool = True) -> None:
-        for g in self.param_groups:
-            for p in g["params"]:
-                p.grad = None
-
-    @torch.no_grad()
-    def step(self) -> None:
-        b1, b2 = self.betas
-        self.t += 1
-        t = float(self.t)  # torch keeps the count as a float32 tensor and reads it with .item()
-        bc1, bc2_sqrt = 1 - b1 ** t, (1 - b2 ** t) ** 0.5
-        for g, states in zip(self.param_groups, self.state):
-            step_size = g["lr"] / bc1
-            for p, (m, v) in zip(g["params"], states):
-                if p.grad is None:
-                    continue
-                grad = p.grad
-                m.lerp_(grad, 1 - b1)
-                v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
-                p.addcdiv_(m, (v.sqrt() / bc2_sqrt).add_(self.eps), value=-step_size)
-
-
 class GraspOptimizer:
     """Refine B seeds of one object for one hand (``{"right": model}``) or two (bimanual)."""
 
@@ -220,12 +184,12 @@ class GraspOptimizer:
         better = new < cur
         return {s: torch.where(better[:, None], prop[s], c) for s, c in contacts.items()}
 
-    def _optimizer(self, vars_) -> _Adam:
+    def _optimizer(self, vars_) -> torch.optim.Optimizer:
         groups = []
         for v in vars_.values():
             groups += [{"params": [v["pos"]], "lr": self.cfg.lr_pos}, {"params": [v["rot"]], "lr": self.cfg.lr_rot},
                        {"params": [v["q"]], "lr": self.cfg.lr_joint}]
-        opt = _Adam(groups)
+        opt = torch.optim.Adam(groups)
         for g in opt.param_groups:
             g["base_lr"] = g["lr"]
         return opt

@@ -8,7 +8,7 @@ import torch
 
 from synmandex_data.grasp.energies import EnergyWeights, HandModel, ObjectGeometry
 from synmandex_data.grasp.init import RandomInitConfig, random_wrist_poses
-from synmandex_data.grasp.optimizer import (GraspOptimizer, MetricsConfig, OptimizerConfig, OptimizerError, _Adam,
+from synmandex_data.grasp.optimizer import (GraspOptimizer, MetricsConfig, OptimizerConfig, OptimizerError,
                                             _propose, candidate_metrics, sample_contacts)
 from synmandex_envs.robots.spec import load_builtin
 
@@ -111,26 +111,6 @@ def test_bimanual_optimizes_both_hands_and_separates_them(setup):
     assert float(res.terms["inter_hand"].mean()) < 0.2 * float(start["inter_hand"].mean())
     m = candidate_metrics(obj, models, res.roots, res.joints, MetricsConfig())
     assert len(m) == 4
-
-
-def test_adam_is_bitwise_torch_adam():
-    # The optimizer's own Adam must take exactly torch.optim.Adam's steps (refinement is chaotic).
-    g = torch.Generator().manual_seed(0)
-    ps = [torch.randn(7, 3, generator=g) for _ in range(3)]
-    mine = [p.clone().requires_grad_(True) for p in ps]
-    ref = [p.clone().requires_grad_(True) for p in ps]
-    lrs = [0.002, 0.01, 0.03]
-    a = _Adam([{"params": [p], "lr": lr} for p, lr in zip(mine, lrs)])
-    b = torch.optim.Adam([{"params": [p], "lr": lr} for p, lr in zip(ref, lrs)])
-    for step in range(60):
-        for opt, params in ((a, mine), (b, ref)):
-            for grp in opt.param_groups:
-                grp["lr"] *= 0.97  # a decaying schedule, as _set_lr does
-            opt.zero_grad(set_to_none=True)
-            sum(((p - 0.3 * step) ** 3).sum() * (i + 1) for i, p in enumerate(params)).backward()
-            opt.step()
-        assert all(torch.equal(x, y) for x, y in zip(mine, ref)), step
-    assert not torch.equal(mine[0], ps[0])
 
 
 def test_resample_score_equals_full_energy_contact_score(setup):
