@@ -320,27 +320,13 @@ def table_energy(obj: ObjectGeometry, centers: torch.Tensor, radii: torch.Tensor
 
 
 def smooth_normals(sdf, points: torch.Tensor) -> torch.Tensor:
-    """Outward normals (..., 3) that are differentiable w.r.t. ``points``: trilinear interpolation
-    of a grid SDF's node normals (``node_normals``, ``origin``, ``voxel``, ``shape`` attributes of
-    ObjectSDF) with weights that keep their gradient, so force balance can pull contacts along the
-    surface. SDFs without a grid fall back to their (detached) query normals."""
-    if hasattr(sdf, "smooth_normals"):  # ObjectSDF: the same interpolation in one grid_sample call
+    """Outward normals (..., 3) that are differentiable w.r.t. ``points`` where the SDF offers them
+    (:meth:`ObjectSDF.smooth_normals`: trilinear node normals whose weights keep their gradient,
+    so force balance can pull contacts along the surface); other SDFs give their (detached)
+    query normals."""
+    if hasattr(sdf, "smooth_normals"):
         return sdf.smooth_normals(points)
-    if not all(hasattr(sdf, a) for a in ("node_normals", "origin", "voxel", "shape")):
-        return sdf.query(points)[1]
-    nodes = sdf.node_normals.reshape(-1, 3)
-    shape = torch.as_tensor(sdf.shape, device=points.device)
-    u = (points - sdf.origin) / sdf.voxel
-    u = torch.minimum(torch.maximum(u, torch.zeros_like(u)), (shape - 1).to(u.dtype))
-    i0 = torch.minimum(u.detach().floor().long(), shape - 2)
-    t = u - i0.to(u.dtype)
-    out = torch.zeros_like(points)
-    for corner in range(8):
-        d = torch.tensor([(corner >> 2) & 1, (corner >> 1) & 1, corner & 1], device=points.device)
-        w = torch.where(d.bool(), t, 1 - t).prod(-1)
-        idx = ((i0[..., 0] + d[0]) * shape[1] + i0[..., 1] + d[1]) * shape[2] + i0[..., 2] + d[2]
-        out = out + w[..., None] * nodes[idx]
-    return out / out.norm(dim=-1, keepdim=True).clamp_min(1e-9)
+    return sdf.query(points)[1]
 
 
 def contact_energy(sdf, pads: torch.Tensor, pad_normals: torch.Tensor, region_mask: torch.Tensor,
