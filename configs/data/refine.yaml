@@ -8,6 +8,7 @@ n_seeds: 240
 init: random              # random (Optimization-only baseline) | seeds (RobotSeed json per object)
 seeds_dir: null           # for init=seeds: <seeds_dir>/<object_id>.json
 seed: 0
+table: true               # false: the object floats at its rest pose (no table term; results tagged _notable)
 device: cpu
 threads: 1                # torch threads per process (2 shared cores here: 1 avoids oversubscription)
 workers: 1                # objects refined at once in separate processes (2 uses both cores here)

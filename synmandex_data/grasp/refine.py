@@ -105,7 +105,10 @@ def object_geometry(asset, cfg: DictConfig, device) -> ObjectGeometry:
     except SDFError as err:  # a mesh that trimesh calls open after vertex merging: sign by pseudo-normals
         print(f"[refine] {asset.object_id}: {err}; building the SDF with require_watertight=False", flush=True)
         sdf = ObjectSDF.from_mesh(asset.mesh, device=device, require_watertight=False, **kw)
-    return ObjectGeometry.from_mesh(asset.mesh, sdf, asset.rest_pose.matrix(), n_points=int(cfg.object_points),
+    # Without the table the object floats at its rest pose (DexGraspNet's setting): no table
+    # term, and random seeds may approach from below.
+    rest = asset.rest_pose.matrix() if bool(cfg.table) else None
+    return ObjectGeometry.from_mesh(asset.mesh, sdf, rest, n_points=int(cfg.object_points),
                                     seed=int(cfg.seed), device=device)
 
 
@@ -325,7 +328,7 @@ def main(cfg: DictConfig) -> dict:
     workers = int(cfg.get("workers", 1))
     if workers < 1:
         raise RefineError(f"workers must be >= 1, got {workers}")
-    tag = "+".join(str(h) for h in cfg.hands) + f"_{cfg.init}"
+    tag = "+".join(str(h) for h in cfg.hands) + f"_{cfg.init}" + ("" if cfg.table else "_notable")
     out = Path(cfg.out_dir) / tag
     todo = [o for o in select_objects(cfg)
             if not ((out / f"{o}.npz").is_file() and (out / f"{o}.json").is_file())]  # resumable

@@ -80,6 +80,26 @@ def test_two_workers_give_the_same_results_as_one(tmp_path):
         np.testing.assert_array_equal(a["failure"], b["failure"])
 
 
+def test_table_switch_sets_the_plane_and_the_result_tag(tmp_path):
+    from synmandex_data.grasp.refine import object_geometry
+    from synmandex_envs.objects import get_object
+
+    asset = get_object("marker_000")
+    on = object_geometry(asset, _cfg(tmp_path), "cpu")
+    off = object_geometry(asset, _cfg(tmp_path, "table=false"), "cpu")
+    assert np.isfinite(on.table_offset) and on.rest_matrix is not None
+    # The lowest object point rests on the table plane (height ~0) when the table is on.
+    assert float(on.height(on.points).min()) == pytest.approx(0.0, abs=2e-3)
+    assert off.table_offset == float("inf") and off.rest_matrix is None
+
+
+@pytest.mark.slow
+def test_floating_object_results_get_their_own_folder(tmp_path):
+    main(_cfg(tmp_path, "table=false", "n_seeds=2", "optimizer.steps=4", "gallery.enabled=false"))
+    assert (tmp_path / "xhand_right_random_notable" / "ball_000.npz").is_file()
+    assert not (tmp_path / "xhand_right_random").exists()
+
+
 def test_bad_worker_count_is_rejected(tmp_path):
     with pytest.raises(RefineError, match="workers"):
         main(_cfg(tmp_path, "workers=0"))
