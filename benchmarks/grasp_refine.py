@@ -9,7 +9,8 @@ are timed. Peak memory is the process's maximum resident set size.
 ``--workers 2`` runs the same object list in two spawned processes at once (one per core, as
 ``refine workers=2`` does) and adds their rates: the machine's throughput with both cores busy.
 
-    python benchmarks/grasp_refine.py [--objects ball_000 box_003] [--seeds 240] [--threads 1] [--workers 1]
+    python benchmarks/grasp_refine.py [--objects ball_000 box_003] [--seeds 240] [--threads 1] [--workers 1] \
+        [refine config overrides, e.g. optimizer.steps=500]
 """
 from __future__ import annotations
 
@@ -62,10 +63,11 @@ def bench_object(object_id: str, cfg, models, device, repeats: int) -> dict:
             "q1_per_s": len(sets) / max(q1_s, 1e-9), "fc_pct": 100 * sum(m.force_closure for m in metrics) / n}
 
 
-def run_objects(objects: list[str], seeds: int, threads: int, device_name: str, repeats: int) -> tuple[list[dict], float]:
+def run_objects(objects: list[str], seeds: int, threads: int, device_name: str, repeats: int,
+                overrides: tuple[str, ...] = ()) -> tuple[list[dict], float]:
     """bench_object over ``objects`` in this process; rows and peak RSS (MB)."""
     torch.set_num_threads(threads)
-    cfg = load_config("refine", [f"n_seeds={seeds}", f"device={device_name}"])
+    cfg = load_config("refine", [f"n_seeds={seeds}", f"device={device_name}", *overrides])
     device = torch.device(device_name)
     models = hand_models(cfg, device)
     rows = [bench_object(o, cfg, models, device, repeats) for o in objects]
@@ -80,11 +82,13 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("overrides", nargs="*", help="refine config overrides (key=value); none: the default schedule")
     args = ap.parse_args()
-    cfg = load_config("refine", [f"n_seeds={args.seeds}"])
+    overrides = tuple(args.overrides)
+    cfg = load_config("refine", [f"n_seeds={args.seeds}", *overrides])
     print(f"device={args.device} threads={args.threads} workers={args.workers} seeds={args.seeds} "
-          f"steps={cfg.optimizer.steps} (default schedule)")
-    job = (args.objects, args.seeds, args.threads, args.device, args.repeats)
+          f"steps={cfg.optimizer.steps} " + (f"overrides {list(overrides)}" if overrides else "(default schedule)"))
+    job = (args.objects, args.seeds, args.threads, args.device, args.repeats, overrides)
     if args.workers == 1:
         results = [run_objects(*job)]
     else:

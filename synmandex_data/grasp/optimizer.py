@@ -47,8 +47,14 @@ class OptimizerConfig:
     resample_every: int = 10
     resample_until: float = 0.6
     patience: int = 25
+    proposals: int = 4
     tol: float = 1e-3
     seed: int = 0
+
+    def __post_init__(self):
+        if self.steps < 1 or self.n_contacts < 1 or self.proposals < 0:
+            raise OptimizerError(f"optimizer needs steps >= 1, n_contacts >= 1 and proposals >= 0, got steps="
+                                 f"{self.steps}, n_contacts={self.n_contacts}, proposals={self.proposals}")
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "OptimizerConfig":
@@ -170,19 +176,30 @@ class GraspOptimizer:
     def _contact_scores(self, vars_, contact_sets: list[dict[str, torch.Tensor]], w: EnergyWeights):
         """:meth:`_contact_score` (B,) of each contact set at the current variables, without grad:
         the contact terms of :func:`grasp_energy` (:func:`contact_terms`), from one forward
-        kinematics shared by all sets and without the collision terms the score does not use."""
+        kinematics shared by all sets and without the collision terms the score does not use.
+        All sets are scored in one batch of ``len(contact_sets) * B`` (the force-closure inner
+        loop is many small tensor operations, so one large batch costs far less than a loop)."""
+        n = len(contact_sets)
         with torch.no_grad():
-            geos = {s: self.models[s].geometry(self._root(v), v["q"]) for s, v in vars_.items()}
-            return [self._contact_score(contact_terms(self.obj, [(self.models[s], geos[s], c[s]) for s in vars_],
-                                                      self.options), w)
-                    for c in contact_sets]
+            hands = []
+            for s, v in vars_.items():
+                g = self.models[s].geometry(self._root(v), v["q"])
+                g = {k: t.repeat(n, *([1] * (t.ndim - 1))) for k, t in g.items() if k in ("pads", "pad_normals")}
+                hands.append((self.models[s], g, torch.cat([c[s] for c in contact_sets])))
+            score = self._contact_score(contact_terms(self.obj, hands, self.options), w)
+            return list(score.view(n, -1))
 
     def _resample(self, vars_, init, contacts, w, gen):
-        """Greedy contact switching: keep a proposal per seed when it lowers the contact score."""
-        prop = {s: _propose(self.models[s], c, gen) for s, c in contacts.items()}
-        cur, new = self._contact_scores(vars_, [contacts, prop], w)
-        better = new < cur
-        return {s: torch.where(better[:, None], prop[s], c) for s, c in contacts.items()}
+        """Greedy contact switching: ``proposals`` one-slot proposals per seed; each seed keeps the
+        lowest-scoring of its current set and its proposals."""
+        props = [{s: _propose(self.models[s], c, gen) for s, c in contacts.items()} for _ in range(self.cfg.proposals)]
+        scores = self._contact_scores(vars_, [contacts, *props], w)
+        best = torch.stack(scores).argmin(0)  # (B,): 0 keeps the current set
+        out = {}
+        for s, c in contacts.items():
+            cands = torch.stack([c, *[p[s] for p in props]])  # (1 + n, B, K)
+            out[s] = cands[best, torch.arange(c.shape[0])]
+        return out
 
     def _optimizer(self, vars_) -> torch.optim.Optimizer:
         groups = []

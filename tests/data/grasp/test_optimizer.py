@@ -133,6 +133,32 @@ def test_resample_score_equals_full_energy_contact_score(setup):
         assert not torch.equal(full[0], full[1])
 
 
+def test_resample_keeps_the_best_of_several_proposals(setup):
+    # With n proposals per seed, _resample returns the lowest-scoring of the current set and the
+    # n proposals (ties keep the earliest, so an unimproved seed keeps its current set).
+    _, obj, model, root, q = setup
+    opt = GraspOptimizer({"right": model}, obj, EnergyWeights(), OptimizerConfig(**{**CFG, "proposals": 3}))
+    init = {"right": (root, q)}
+    vars_, w = opt._variables(init), opt._weights_at(3)
+    current = {"right": sample_contacts(model, 8, 5, torch.Generator().manual_seed(1))}
+    got = opt._resample(vars_, init, current, w, torch.Generator().manual_seed(2))["right"]
+    gen = torch.Generator().manual_seed(2)
+    sets = [current] + [{"right": _propose(model, current["right"], gen)} for _ in range(3)]
+    scores = torch.stack(opt._contact_scores(vars_, sets, w))  # (4, B)
+    pick = scores.argmin(0)
+    expected = torch.stack([c["right"] for c in sets])[pick, torch.arange(8)]
+    assert torch.equal(got, expected)
+    assert (pick > 0).any()  # some proposal won: the test exercises the switch
+    chosen = scores.gather(0, pick[None])[0]
+    assert torch.all(chosen <= scores[0]) and torch.all(chosen <= scores.min(0).values)
+
+
+@pytest.mark.parametrize("bad", [{"proposals": -1}, {"steps": 0}, {"n_contacts": 0}])
+def test_bad_schedule_values_are_rejected(bad):
+    with pytest.raises(OptimizerError, match=next(iter(bad))):
+        OptimizerConfig.from_dict(bad)
+
+
 def test_best_energy_is_minimum_over_closing_steps(setup, monkeypatch):
     # Each seed returns its lowest full-weight energy of the closing phase (whose weights the
     # result is scored with): record the per-seed totals of every gradient step and compare.
