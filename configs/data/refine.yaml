@@ -30,7 +30,7 @@ energy:
   # pitcher, mug, bowl: 1.99 -> 0.90 mm) but costs 2-6 points of FC, so it is off by default.
 # proposals: contact sets tried per seed at each resampling (the best of them and the current set
 # is kept). On 40 train objects x 60 seeds: FC 55.5 % (1) -> 58.3 % (4) / 58.9 % (8) / 58.0 % (16),
-# contact 97.0 -> 97.8 %; 4 costs ~3 % of the throughput (all sets are scored in one batch).
+# contact 97.0 -> 97.8 %; 4 costs ~3 % of the throughput (within run-to-run noise).
 optimizer: {steps: 300, lr_pos: 0.002, lr_rot: 0.01, lr_joint: 0.03, lr_final_frac: 0.05, collision_start: 0.1,
             ramp_frac: 0.3, n_contacts: 5, resample_every: 10, resample_until: 0.6, patience: 25, tol: 0.001,
             close_frac: 0.3, close_weight: 100.0, seed: 0, proposals: 4}

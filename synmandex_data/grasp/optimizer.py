@@ -177,8 +177,8 @@ class GraspOptimizer:
         """:meth:`_contact_score` (B,) of each contact set at the current variables, without grad:
         the contact terms of :func:`grasp_energy` (:func:`contact_terms`), from one forward
         kinematics shared by all sets and without the collision terms the score does not use.
-        All sets are scored in one batch of ``len(contact_sets) * B`` (the force-closure inner
-        loop is many small tensor operations, so one large batch costs far less than a loop)."""
+        All sets are scored in one batch of ``len(contact_sets) * B`` rows (scores bitwise those
+        of scoring each set alone; measured no faster than a loop over the sets on 2 CPU cores)."""
         n = len(contact_sets)
         with torch.no_grad():
             hands = []
