@@ -64,14 +64,16 @@ def bench_object(object_id: str, cfg, models, device, repeats: int) -> dict:
 
 
 def run_objects(objects: list[str], seeds: int, threads: int, device_name: str, repeats: int,
-                overrides: tuple[str, ...] = ()) -> tuple[list[dict], float]:
-    """bench_object over ``objects`` in this process; rows and peak RSS (MB)."""
+                overrides: tuple[str, ...] = ()) -> tuple[list[dict], float, float | None]:
+    """bench_object over ``objects`` in this process; rows, peak RSS (MB) and peak CUDA memory
+    allocated (MB; None off CUDA)."""
     torch.set_num_threads(threads)
     cfg = load_config("refine", [f"n_seeds={seeds}", f"device={device_name}", *overrides])
     device = torch.device(device_name)
     models = hand_models(cfg, device)
     rows = [bench_object(o, cfg, models, device, repeats) for o in objects]
-    return rows, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    cuda_mb = torch.cuda.max_memory_allocated(device) / 2**20 if device.type == "cuda" else None
+    return rows, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, cuda_mb
 
 
 def main() -> None:
@@ -98,15 +100,16 @@ def main() -> None:
         with ProcessPoolExecutor(args.workers, mp_context=mp.get_context("spawn")) as pool:
             results = list(pool.map(run_objects, *[[x] * args.workers for x in job]))
     rates = []
-    for w, (rows, peak_mb) in enumerate(results):
+    for w, (rows, peak_mb, cuda_mb) in enumerate(results):
         for r in rows:
             print(f"[worker {w}] {r['object']:12s} steps {r['steps']:4d}  optimize {r['opt_s']:7.2f} s  "
                   f"{r['grasps_per_s']:7.1f} grasps/s  metrics {r['metrics_s']:6.2f} s  Q1 {r['q1_per_s']:7.1f} /s  "
                   f"FC {r['fc_pct']:.1f} %")
         rate = len(rows) * args.seeds / sum(r["opt_s"] for r in rows)
         rates.append(rate)
-        print(f"[worker {w}] {rate:.1f} optimized grasps/s; peak RSS {peak_mb:.0f} MB")
-    q1 = statistics.median(r["q1_per_s"] for rows, _ in results for r in rows)
+        print(f"[worker {w}] {rate:.1f} optimized grasps/s; peak RSS {peak_mb:.0f} MB"
+              + (f"; peak CUDA {cuda_mb:.0f} MB" if cuda_mb is not None else ""))
+    q1 = statistics.median(r["q1_per_s"] for rows, _, _ in results for r in rows)
     print(f"overall {sum(rates):.1f} optimized grasps/s with {args.workers} process(es) at once "
           f"(median per process {statistics.median(rates):.1f}); Q1 median {q1:.1f} evaluations/s per process")
 
