@@ -33,6 +33,8 @@ class FailureReason(str, enum.Enum):
     arm_collision = "arm_collision"
     lift_failed = "lift_failed"
     slip = "slip"
+    disturbed_before_grasp = "disturbed_before_grasp"
+    sim_unstable = "sim_unstable"
 
 
 @dataclass(frozen=True)
