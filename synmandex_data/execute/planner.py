@@ -17,7 +17,8 @@ is returned.
 Determinism: ``seed`` resets OMPL's global seed generator before each plan (``ompl.util.RNG.setSeed``;
 OMPL 2.0.1 logs an error when random numbers were already drawn in the process but still resets the
 generator -- measured: the same seed gives the same path in one process and across processes; the
-log line is silenced). A plan that ends on the time limit is not reproducible (it depends on speed).
+log line is silenced). Not reproducible: a plan that ends on the time limit, and a simplification
+cut by ``simplify_time_s`` (both depend on the machine's speed).
 """
 from __future__ import annotations
 
@@ -35,6 +36,7 @@ from ompl import util as ou
 # Planners that stop at their first solution and were checked to run with the Python motion
 # validator; RRTstar is asymptotically optimal and uses the whole time limit.
 PLANNERS = ("RRTConnect", "RRT", "KPIECE1", "BKPIECE1", "LBKPIECE1", "RRTstar")
+SIMPLIFY_MODES = ("full", "reduce", "none")
 
 IsValidFn = Callable[[np.ndarray], np.ndarray]
 
@@ -52,9 +54,16 @@ class PlannerConfig:
     check_step_rad: largest per-joint change between two checked states on an edge (rad).
     range_rad: the planner's extension length (OMPL ``range``, L2 in rad); 0 = OMPL's default
         (0.2 x the space's maximum extent).
-    simplify: run OMPL's path simplifier (shortcuts, vertex reduction) on a planned path.
-    simplify_time_s: its budget (s); it stops earlier once the path stops improving.
+    simplify: OMPL's path simplifier on a planned path: "full" (``PathSimplifier.simplify``:
+        vertex reduction, shortcuts, perturbation, until the path stops improving), "reduce"
+        (``reduceVertices`` + ``collapseCloseVertices`` only: cheaper, longer paths) or "none".
+    simplify_time_s: None = "full" runs to convergence (reproducible for a seed); a number bounds it
+        (s), which makes the path depend on the machine's speed when the bound bites (measured on
+        the UR5e benchmark: a 0.5 s bound cut 1 of 3 seeds short).
     straight_line_first: check the straight segment start -> goal first and return it when valid.
+    batch_edges: check each OMPL edge in one batched ``is_valid`` call (default); False uses OMPL's
+        own discrete motion validator (one callback per state, L2 step ``check_step_rad``, which
+        bounds every joint's step too) -- kept to measure what batching saves.
     max_joint_vel: joint speed limit of the time law (rad/s, every joint).
     max_joint_acc: joint acceleration limit of the time law (rad/s^2, every joint).
     seed: OMPL RNG seed (>= 1), or None to leave OMPL's seed alone (not reproducible).
@@ -64,9 +73,10 @@ class PlannerConfig:
     time_limit_s: float = 2.0
     check_step_rad: float = 0.01
     range_rad: float = 0.0
-    simplify: bool = True
-    simplify_time_s: float = 0.5
+    simplify: str = "full"
+    simplify_time_s: float | None = None
     straight_line_first: bool = True
+    batch_edges: bool = True
     max_joint_vel: float = 1.0
     max_joint_acc: float = 2.0
     seed: int | None = 1
@@ -77,9 +87,12 @@ class PlannerConfig:
         for name in ("time_limit_s", "check_step_rad", "max_joint_vel", "max_joint_acc"):
             if not float(getattr(self, name)) > 0:
                 raise PlannerError(f"{name} must be > 0, got {getattr(self, name)!r}")
-        for name in ("range_rad", "simplify_time_s"):
-            if not float(getattr(self, name)) >= 0:
-                raise PlannerError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        if not float(self.range_rad) >= 0:
+            raise PlannerError(f"range_rad must be >= 0, got {self.range_rad!r}")
+        if self.simplify not in SIMPLIFY_MODES:
+            raise PlannerError(f"simplify={self.simplify!r} is not one of {SIMPLIFY_MODES}")
+        if self.simplify_time_s is not None and not float(self.simplify_time_s) > 0:
+            raise PlannerError(f"simplify_time_s must be > 0 or None, got {self.simplify_time_s!r}")
         if self.seed is not None and (int(self.seed) != self.seed or self.seed < 1):
             raise PlannerError(f"seed must be an integer >= 1 (OMPL rejects 0) or None, got {self.seed!r}")
 
@@ -228,8 +241,11 @@ def _solve_ompl(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: n
     space.setBounds(bounds)
     si = ob.SpaceInformation(space)
     si.setStateValidityChecker(lambda s: bool(check(np.asarray(s[0:n], float)[None])[0]))
-    motion = _BatchedMotionValidator(si, check, n, cfg.check_step_rad)
-    si.setMotionValidator(motion)
+    if cfg.batch_edges:
+        motion = _BatchedMotionValidator(si, check, n, cfg.check_step_rad)  # a local: alive until the solve ends
+        si.setMotionValidator(motion)
+    else:  # OMPL's resolution is a fraction of the space's maximum extent (L2)
+        si.setStateValidityCheckingResolution(cfg.check_step_rad / si.getMaximumExtent())
     si.setup()
     ss = og.SimpleSetup(si)
     s, g = space.allocState(), space.allocState()
@@ -246,9 +262,16 @@ def _solve_ompl(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: n
         if not ss.haveExactSolutionPath():
             text = status.asString().lower().replace(" ", "_")
             return None, "timeout" if text in ("timeout", "approximate_solution") else text
-        if cfg.simplify:
-            ss.simplifySolution(float(cfg.simplify_time_s))
-        return _to_array(ss.getSolutionPath(), n), "planned"
+        path = ss.getSolutionPath()  # simplified in place
+        simplifier = ss.getPathSimplifier()
+        if cfg.simplify == "full" and cfg.simplify_time_s is None:
+            simplifier.simplifyMax(path)
+        elif cfg.simplify == "full":
+            simplifier.simplify(path, float(cfg.simplify_time_s))
+        elif cfg.simplify == "reduce":
+            simplifier.reduceVertices(path)
+            simplifier.collapseCloseVertices(path)
+        return _to_array(path, n), "planned"
     finally:
         ou.setLogLevel(level)
 

@@ -62,6 +62,21 @@ def test_plans_around_obstacle_with_exact_endpoints(dim):
     assert res.n_validity_calls > 2 and res.n_states_checked >= res.n_validity_calls and res.plan_time_s > 0
 
 
+def test_ompl_own_motion_validator_also_plans():
+    # OMPL's validator samples an edge at other points than the final re-check (densify): a corner of
+    # the box clipped between its samples (measured: <= 1.3 mrad deep, 2 seeds of 10) is caught by the
+    # re-check and typed, never returned.
+    runs = [plan_joint_path(START_2D, GOAL_2D, LO_2D, HI_2D, box_checker(HALF_2D, margin=MARGIN),
+                            PlannerConfig(batch_edges=False, seed=s)) for s in range(1, 7)]
+    assert any(r.solved for r in runs)
+    for r in runs:
+        assert r.reason == "planned" if r.solved else r.reason == "path_check_failed"
+        assert not r.solved or box_checker(HALF_2D)(fine_states(r.path)).all()
+    one = next(r for r in runs if r.solved)
+    batched = plan_joint_path(START_2D, GOAL_2D, LO_2D, HI_2D, box_checker(HALF_2D, margin=MARGIN))
+    assert batched.n_states_checked / batched.n_validity_calls > 5 * one.n_states_checked / one.n_validity_calls
+
+
 @pytest.mark.parametrize("name", PLANNERS)
 def test_every_listed_planner_solves_2d(name):
     cfg = PlannerConfig(planner=name, time_limit_s=0.5)
@@ -109,6 +124,24 @@ def test_same_seed_same_path_different_seed_different_path():
     assert a.shape != c.shape or not np.allclose(a, c, atol=1e-6)
 
 
+@pytest.mark.parametrize("mode", ["reduce", "none"])
+def test_other_simplify_modes_plan_valid_reproducible_paths(mode):
+    cfg = PlannerConfig(simplify=mode, seed=3)
+    runs = [plan_joint_path(START_6D, GOAL_6D, LO_6D, HI_6D, box_checker(HALF_6D, margin=MARGIN), cfg)
+            for _ in range(2)]
+    assert all(r.solved for r in runs)
+    assert box_checker(HALF_6D)(fine_states(runs[0].path)).all()
+    assert runs[0].path.shape == runs[1].path.shape and np.allclose(runs[0].path, runs[1].path, rtol=0, atol=1e-12)
+
+
+def test_full_simplification_shortens_the_raw_plan():
+    def length(mode: str) -> float:
+        res = plan_joint_path(START_6D, GOAL_6D, LO_6D, HI_6D, box_checker(HALF_6D, margin=MARGIN),
+                              PlannerConfig(simplify=mode, seed=4))
+        return float(np.linalg.norm(np.diff(res.path, axis=0), axis=1).sum())
+    assert length("full") < length("none")
+
+
 def test_same_seed_same_path_in_a_fresh_process():
     code = "import json, test_planner as t; print(json.dumps(t._plan_6d(7).tolist()))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
@@ -132,6 +165,8 @@ def test_config_from_dict_rejects_unknown_keys_by_name():
         PlannerConfig(planner="PRMX")
     with pytest.raises(PlannerError, match="seed"):
         PlannerConfig(seed=0)
+    with pytest.raises(PlannerError, match="simplify=True"):
+        PlannerConfig(simplify=True)
 
 
 def test_densify_keeps_waypoints_and_bounds_the_step():
