@@ -5,13 +5,17 @@
 gives (base at the world origin, see ``synmandex_envs/robots/bimanual.py``); one object from the
 object library sits at its rest pose on the table, translated to ``object_xy``.
 
-**Object choice**: ``object_id`` when given (the same in every parallel env); otherwise, per env, a
-manifest object of ``split`` drawn with that env's episode seed (``reset(seed=s)`` picks the object of
+**Object choice**: ``object_id`` when given (the same in every parallel env; with ``object_dir`` it names
+an entry of that external mesh folder, one object per sub-folder or mesh file, e.g. a YCB-style
+``*/textured.obj`` tree, imported through ``synmandex_envs.objects.source.load_object``); otherwise, per
+env, a manifest object of ``split`` drawn with that env's episode seed (``reset(seed=s)`` picks the object of
 ``s``; the env reconfigures when the object changes). Collision: the object's CoACD convex parts;
 visual: its mesh; mass, centre of mass and inertia from the asset.
 
 **Episode start**: robot at its ``rest`` keyframe (+ optional Gaussian ``robot_init_qpos_noise``, rad),
-object at its rest pose (+ optional uniform ``object_xy_noise`` m and ``object_yaw_noise`` rad).
+object at its rest pose (+ optional uniform ``object_xy_noise`` m and ``object_yaw_noise`` rad), turned
+about the world z axis by ``reset(options={"object_yaw": rad})`` when given (the generator places
+the object where its keyframe was solved).
 The sampled noise comes from torch seeded by the episode seed.
 
 **Success** (``evaluate()["success"]``): the object's centre is at least ``lift_height`` (0.10 m) above
@@ -102,10 +106,10 @@ class ObjectPool:
         return ids
 
     @staticmethod
-    def get(object_id: str):
-        from synmandex_envs.objects import get_object
+    def get(object_id: str, object_dir: str | None = None):
+        from synmandex_envs.objects.source import load_object
 
-        return get_object(object_id)
+        return load_object(object_id, object_dir)
 
 
 def object_for_seed(pool: Sequence[str], seed: int) -> str:
@@ -146,6 +150,7 @@ class LiftEnv(BaseEnv):
         *args,
         robot_uids: str = "bimanual_ur5e_xhand",
         object_id: str | None = None,
+        object_dir: str | None = None,
         split: str = "train",
         pointcloud_source: str = "synthetic",
         num_points: int = 1024,
@@ -174,7 +179,10 @@ class LiftEnv(BaseEnv):
                             ("robot_init_qpos_noise", robot_init_qpos_noise)):
             if value < 0:
                 raise LiftEnvError(f"{name} must be >= 0, got {value}")
+        if object_dir is not None and object_id is None:
+            raise LiftEnvError(f"object_dir={object_dir!r} needs object_id= (the folder entry to load)")
         self.object_id = object_id
+        self.object_dir = None if object_dir is None else str(object_dir)
         self.split = split
         self.pointcloud_source = pointcloud_source
         self.num_points = int(num_points)
@@ -193,7 +201,7 @@ class LiftEnv(BaseEnv):
         self.robot_init_qpos_noise = float(robot_init_qpos_noise)
         self.table_spec = table or TableSpec()
         if object_id is not None:
-            ObjectPool.get(object_id)  # fail early, with the library's message, on an unknown id
+            ObjectPool.get(object_id, self.object_dir)  # fail early, with the library's message, on an unknown id
             self._pool = [object_id]
         else:
             self._pool = ObjectPool.ids(split)
@@ -267,7 +275,7 @@ class LiftEnv(BaseEnv):
         else:
             ids = [object_for_seed(self._pool, s) for s in episode_seeds(self._episode_seed, self.num_envs)]
         self.loaded_object_ids = ids
-        self.assets = [ObjectPool.get(i) for i in ids]
+        self.assets = [ObjectPool.get(i, self.object_dir if i == self.object_id else None) for i in ids]
         if len(set(ids)) == 1:
             self.obj = self._build_object(self.assets[0], list(range(self.num_envs)), "object")
         else:
@@ -332,8 +340,10 @@ class LiftEnv(BaseEnv):
             q = self._rest_q[env_idx].clone()
             if self.object_xy_noise > 0:
                 p[:, :2] += (torch.rand(b, 2) * 2 - 1) * self.object_xy_noise
+            yaw = torch.full((b,), float(options.get("object_yaw", 0.0)))
             if self.object_yaw_noise > 0:
-                yaw = (torch.rand(b) * 2 - 1) * self.object_yaw_noise
+                yaw = yaw + (torch.rand(b) * 2 - 1) * self.object_yaw_noise
+            if bool((yaw != 0).any()):
                 qz = torch.stack([torch.cos(yaw / 2), torch.zeros(b), torch.zeros(b), torch.sin(yaw / 2)], dim=1)
                 q = quat_mul(qz, q)
             self.obj.set_pose(Pose.create_from_pq(p, q))

@@ -1,0 +1,153 @@
+"""Phase trajectories: home -> approach -> pre-grasp -> close -> squeeze -> lift -> hold, at the control rate.
+
+Every row of an :class:`ArmHandPlan` is one control step's ``pd_joint_pos`` target, 36-D in the
+SynManDex order (left arm 6, left hand 12, right arm 6, right hand 12), radians. The phase lengths
+follow UltraDexGrasp's protocol on the same robot (20 Hz control: grasp 32 steps, squeeze 12, lift 32
+steps to +0.15 m); the approach comes from the motion planner, retimed by its trapezoidal time law.
+
+Per phase (``Phase`` ids are stored per frame in the dataset):
+
+- ``approach``: the planned, collision-checked arm path from the home pose to the pre-grasp
+  configuration (hand ``pregrasp_offset`` m back along its approach direction, fingers open);
+- ``pregrasp``: straight joint-space move onto the grasp wrist pose, fingers still open;
+- ``close``: fingers from open to the refined grasp joints;
+- ``squeeze``: fingers driven ``squeeze_delta`` rad past the grasp along each joint's closing
+  direction (grasp minus open), clipped to the joint limits;
+- ``lift``: arms from the grasp to the raised configuration (``lift_height`` m up), fingers squeezed;
+- ``hold``: the raised configuration held, so the env's ``hold_steps`` success streak can complete.
+"""
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+
+class PhaseError(ValueError):
+    """Bad phase configuration or inconsistent plan inputs."""
+
+
+class Phase(enum.IntEnum):
+    """Per-frame phase ids (also the dataset's ``phase`` feature)."""
+
+    approach = 0
+    pregrasp = 1
+    close = 2
+    squeeze = 3
+    lift = 4
+    hold = 5
+
+
+@dataclass
+class PhaseConfig:
+    """Phase lengths (control steps at 20 Hz) and offsets (m, rad); see the module docstring."""
+
+    pregrasp_offset: float = 0.06
+    pregrasp_open_fraction: float = 1.0
+    pregrasp_steps: int = 16
+    close_steps: int = 32
+    squeeze_steps: int = 12
+    squeeze_delta: float = 0.2
+    lift_steps: int = 32
+    lift_height: float = 0.15
+    hold_steps: int = 16
+    approach_min_steps: int = 8
+
+    @classmethod
+    def from_dict(cls, values: dict | None) -> "PhaseConfig":
+        values = dict(values or {})
+        unknown = set(values) - {f.name for f in fields(cls)}
+        if unknown:
+            raise PhaseError(f"unknown phase config keys {sorted(unknown)}")
+        cfg = cls(**values)
+        for name in ("pregrasp_steps", "close_steps", "squeeze_steps", "lift_steps", "hold_steps", "approach_min_steps"):
+            if int(getattr(cfg, name)) < 1:
+                raise PhaseError(f"phases.{name} must be >= 1, got {getattr(cfg, name)}")
+        if not 0.0 <= cfg.pregrasp_open_fraction <= 1.0:
+            raise PhaseError(f"phases.pregrasp_open_fraction must be in [0, 1], got {cfg.pregrasp_open_fraction}")
+        if cfg.lift_height <= 0 or cfg.pregrasp_offset < 0:
+            raise PhaseError("phases.lift_height must be > 0 and pregrasp_offset >= 0")
+        return cfg
+
+
+@dataclass
+class ArmHandPlan:
+    """Joint targets ``actions`` (T, 36) rad, ``phase`` (T,) Phase ids, ``boundaries`` (phase name ->
+    first step), and the configurations it was built from (``waypoints``: name -> (36,))."""
+
+    actions: np.ndarray
+    phase: np.ndarray
+    boundaries: dict[str, int]
+    waypoints: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+
+def hand_slices(side: str) -> tuple[slice, slice]:
+    """(arm, hand) slices of one side in the 36-D vector."""
+    if side == "left":
+        return slice(0, 6), slice(6, 18)
+    if side == "right":
+        return slice(18, 24), slice(24, 36)
+    raise PhaseError(f"side must be 'left' or 'right', got {side!r}")
+
+
+def linear(a: np.ndarray, b: np.ndarray, steps: int) -> np.ndarray:
+    """``steps`` targets from just after ``a`` to exactly ``b`` (smoothstep timing: zero end speeds)."""
+    s = np.arange(1, steps + 1) / steps
+    s = s * s * (3 - 2 * s)
+    return a[None] + s[:, None] * (b - a)[None]
+
+
+def squeeze_target(grasp: np.ndarray, open_: np.ndarray, delta: float, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Hand joints ``delta`` rad past ``grasp`` along the closing direction sign(grasp - open)."""
+    direction = np.sign(grasp - open_)
+    return np.clip(grasp + delta * direction, lower, upper)
+
+
+def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndarray, grasp: np.ndarray,
+               lift: np.ndarray, sides: list[str], open_hands: dict[str, np.ndarray], limits: np.ndarray,
+               cfg: PhaseConfig) -> ArmHandPlan:
+    """Compose the phases from 36-D configurations.
+
+    ``approach_path`` (T, 36): the retimed approach at the control rate (row 0 = home, last =
+    pregrasp; padded to ``approach_min_steps``); ``pregrasp`` has the moving hands' arms at the backed-off pose and their
+    fingers open; ``grasp`` the arms at the grasp and the fingers at the refined grasp; ``lift`` the
+    arms raised (fingers as in ``grasp``). ``open_hands``: side -> (12,) open finger pose.
+    ``limits`` (36, 2). Arms/hands of sides not in ``sides`` stay at ``home`` throughout.
+    """
+    for name, q in (("home", home), ("pregrasp", pregrasp), ("grasp", grasp), ("lift", lift)):
+        if np.shape(q) != (36,) or not np.isfinite(q).all():
+            raise PhaseError(f"{name} configuration must be a finite (36,) vector, got shape {np.shape(q)}")
+    approach = np.asarray(approach_path, dtype=np.float64)[1:]  # row 0 is the current (home) state
+    if len(approach) < cfg.approach_min_steps:
+        approach = np.concatenate([approach if len(approach) else home[None],
+                                   np.repeat((approach[-1:] if len(approach) else home[None]),
+                                             cfg.approach_min_steps - max(len(approach), 1), 0)])
+    pre_close = grasp.copy()
+    closed = grasp.copy()
+    lifted = lift.copy()
+    for side in sides:
+        arm, hand = hand_slices(side)
+        pre_close[hand] = pregrasp[hand]
+        closed[hand] = squeeze_target(grasp[hand], open_hands[side], cfg.squeeze_delta, limits[hand, 0], limits[hand, 1])
+        lifted[hand] = closed[hand]
+    segments = [
+        (Phase.approach, approach),
+        (Phase.pregrasp, linear(pregrasp, pre_close, cfg.pregrasp_steps)),
+        (Phase.close, linear(pre_close, grasp, cfg.close_steps)),
+        (Phase.squeeze, linear(grasp, closed, cfg.squeeze_steps)),
+        (Phase.lift, linear(closed, lifted, cfg.lift_steps)),
+        (Phase.hold, lifted[None].repeat(cfg.hold_steps, 0)),
+    ]
+    actions, phase, boundaries, t = [], [], {}, 0
+    for ph, rows in segments:
+        boundaries[ph.name] = t
+        actions.append(rows)
+        phase.append(np.full(len(rows), int(ph)))
+        t += len(rows)
+    actions = np.clip(np.concatenate(actions), limits[:, 0], limits[:, 1])
+    return ArmHandPlan(actions.astype(np.float32), np.concatenate(phase).astype(np.int64), boundaries,
+                       {"home": home, "pregrasp": pregrasp, "grasp": grasp, "squeezed": closed, "lift": lifted})

@@ -1,0 +1,160 @@
+"""Execute an :class:`~.phases.ArmHandPlan` in ``SynManDex-Lift-v0`` and admit it by Eq. 8.
+
+The env is the one users get (``gym.make("SynManDex-Lift-v0", ...)``, ``pd_joint_pos`` control at
+20 Hz over 100 Hz physics); nothing in ``synmandex_envs`` knows about this module. One
+:class:`RolloutRunner` holds one env for one object and is reset per candidate.
+
+Admission (paper Eq. 8): ``y = 1[max_{t >= t_lift} (z_t - z_0) > lift_threshold]`` with ``z`` the object
+centre height (m, world) and ``z_0`` its height at episode start; only ``y = 1`` is admitted.
+``held_at_end`` is recorded separately: the env's own ``evaluate()["success"]`` at the last step
+(lifted >= 10 cm and touched by the robot for ``hold_steps`` consecutive steps).
+
+Typed rejections, first violated condition in time order:
+
+- ``sim_unstable``: the simulator produced non-finite state (the env's ``SimulationError``);
+- ``disturbed_before_grasp``: before the fingers close, the object moved more than
+  ``disturb_translation`` m or ``disturb_rotation`` rad from its start pose (the approach hit it);
+- ``slip``: the object rose at least ``slip_rise`` m during the lift but not past the threshold
+  (it came up with the hand and slid out);
+- ``lift_failed``: it never rose ``slip_rise`` m.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from synmandex_data.records import FailureReason
+
+from .phases import ArmHandPlan, Phase
+
+
+class RolloutError(RuntimeError):
+    """A rollout that cannot run (bad plan shape, env construction failure)."""
+
+
+@dataclass
+class AdmissionConfig:
+    """Thresholds of the rollout check (m, rad)."""
+
+    lift_threshold: float = 0.10
+    disturb_translation: float = 0.01
+    disturb_rotation: float = 0.1745
+    slip_rise: float = 0.02
+
+    @classmethod
+    def from_dict(cls, values: dict | None) -> "AdmissionConfig":
+        values = dict(values or {})
+        unknown = set(values) - {f.name for f in fields(cls)}
+        if unknown:
+            raise RolloutError(f"unknown rollout admission keys {sorted(unknown)}")
+        return cls(**values)
+
+
+@dataclass
+class Rollout:
+    """Outcome of one executed plan. ``object_track`` (T+1, 7) world pose (p, wxyz) per step,
+    ``max_lift`` m over the lift and hold phases, ``frames`` the recorded observations (or None)."""
+
+    admitted: bool
+    failure: FailureReason | None
+    max_lift: float
+    held_at_end: bool
+    object_track: np.ndarray
+    steps: int
+    frames: dict[str, np.ndarray] | None = None
+    extras: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        return {"admitted": self.admitted, "failure": None if self.failure is None else self.failure.value,
+                "max_lift": float(self.max_lift), "held_at_end": bool(self.held_at_end), "steps": int(self.steps),
+                **self.extras}
+
+
+def rotation_angle(q0: np.ndarray, q1: np.ndarray) -> float:
+    """Angle (rad) between two wxyz unit quaternions."""
+    d = abs(float(np.dot(q0 / np.linalg.norm(q0), q1 / np.linalg.norm(q1))))
+    return float(2 * np.arccos(min(1.0, d)))
+
+
+def classify(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig) -> tuple[FailureReason | None, float]:
+    """(failure or None, max lift m) of an object track (T+1, 7) under a plan's per-step phases (T,).
+
+    ``track[0]`` is the start pose; ``track[t + 1]`` the pose after step ``t``."""
+    start = track[0]
+    before_close = np.nonzero(phase < Phase.close)[0]
+    for t in before_close:
+        pose = track[t + 1]
+        if (np.linalg.norm(pose[:3] - start[:3]) > cfg.disturb_translation
+                or rotation_angle(start[3:], pose[3:]) > cfg.disturb_rotation):
+            return FailureReason.disturbed_before_grasp, 0.0
+    lift_steps = np.nonzero(phase >= Phase.lift)[0]
+    rise = track[lift_steps + 1, 2] - start[2]
+    max_lift = float(rise.max()) if len(rise) else 0.0
+    if max_lift > cfg.lift_threshold:
+        return None, max_lift
+    return (FailureReason.slip if max_lift >= cfg.slip_rise else FailureReason.lift_failed), max_lift
+
+
+class RolloutRunner:
+    """One Lift env for one object; :meth:`run` executes a plan from a fresh reset.
+
+    ``record=True`` builds the env in ``pointcloud`` mode (synthetic cloud of ``num_points`` points)
+    and returns per-frame ``state`` (36), ``action`` (36), ``points`` (N, 3), ``segments`` (N,),
+    ``phase``; frame ``t`` is the observation before action ``t``."""
+
+    def __init__(self, object_id: str, object_dir: str | None = None, *, record: bool = True, num_points: int = 2048,
+                 object_xy=(0.0, 0.0), admission: AdmissionConfig | None = None, env_kwargs: dict | None = None):
+        import gymnasium as gym
+
+        import synmandex_envs  # noqa: F401  (registers the envs)
+
+        self.record = bool(record)
+        self.admission = admission or AdmissionConfig()
+        kwargs = dict(obs_mode="pointcloud" if record else "state", control_mode="pd_joint_pos",
+                      sim_backend="physx_cpu", num_points=int(num_points), object_xy=tuple(object_xy),
+                      max_episode_steps=100_000)
+        kwargs.update(env_kwargs or {})
+        self.env = gym.make("SynManDex-Lift-v0", object_id=object_id, object_dir=object_dir, **kwargs)
+        self.unwrapped = self.env.unwrapped
+
+    def close(self) -> None:
+        self.env.close()
+
+    def _object_pose(self) -> np.ndarray:
+        return self.unwrapped.obj.pose.raw_pose[0].detach().cpu().numpy().astype(np.float64)
+
+    def run(self, plan: ArmHandPlan, *, seed: int = 0, object_yaw: float = 0.0, reset_options: dict | None = None) -> Rollout:
+        """Reset (episode ``seed``, object turned by ``object_yaw`` rad) and execute ``plan``."""
+        import torch
+
+        from synmandex_envs.tasks.lift import SimulationError
+
+        if plan.actions.ndim != 2 or plan.actions.shape[1] != 36:
+            raise RolloutError(f"plan actions must be (T, 36), got {plan.actions.shape}")
+        obs, _ = self.env.reset(seed=int(seed), options={"object_yaw": float(object_yaw), **(reset_options or {})})
+        track = [self._object_pose()]
+        frames = {k: [] for k in ("state", "action", "points", "segments", "phase")} if self.record else None
+        info = {}
+        try:
+            for t, action in enumerate(plan.actions):
+                if frames is not None:
+                    self._record(frames, obs, action, int(plan.phase[t]))
+                obs, _, _, _, info = self.env.step(torch.as_tensor(action[None], dtype=torch.float32))
+                track.append(self._object_pose())
+        except SimulationError as err:
+            return Rollout(False, FailureReason.sim_unstable, 0.0, False, np.array(track), len(track) - 1,
+                           None, {"error": str(err)})
+        track = np.array(track)
+        failure, max_lift = classify(track, plan.phase, self.admission)
+        held = bool(np.asarray(info.get("success", [False])).reshape(-1)[0])
+        out = {k: np.stack(v) for k, v in frames.items()} if frames is not None else None
+        return Rollout(failure is None, failure, max_lift, held, track, len(plan), out)
+
+    @staticmethod
+    def _record(frames: dict, obs: dict, action: np.ndarray, phase: int) -> None:
+        frames["state"].append(obs["agent"]["qpos"][0].detach().cpu().numpy().astype(np.float32))
+        frames["action"].append(np.asarray(action, dtype=np.float32))
+        frames["points"].append(obs["pointcloud"]["xyz"][0].detach().cpu().numpy().astype(np.float32))
+        frames["segments"].append(obs["pointcloud"]["segmentation"][0].detach().cpu().numpy().astype(np.uint8))
+        frames["phase"].append(phase)

@@ -1,0 +1,212 @@
+"""The execution stage of one object: refined grasps -> keyframes -> IK -> phase plans -> rollouts.
+
+For the statically admitted grasps (best G1 first, at most ``max_rollouts``) and each table yaw in
+``yaws``: keyframe (object at its rest pose on the table, hands in the world), one batched IK solve
+over every (grasp, yaw) pair, the first yaw with a valid solution kept per grasp; then the
+pre-grasp (back-off along the approach, fingers open) and the lift (``lift_height`` up) by short
+straight-line moves from the grasp solution (:mod:`.cartesian`), the approach from home planned
+with OMPL in the moving arms' joint space against the sphere model (:mod:`.planner`), the
+phases composed (:mod:`.phases`) and executed in ``SynManDex-Lift-v0`` (:mod:`.rollout`).
+
+Every candidate yields a row for the generator's funnel (``synmandex_data.report``); admitted ones
+also yield an episode (frames + metadata).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+import torch
+
+from synmandex_data.records import FailureReason, RefinedGrasp
+
+from .cartesian import straight_move
+from .keyframes import Keyframe, make_keyframe
+from .phases import PhaseConfig, build_plan, hand_slices
+from .rollout import AdmissionConfig, Rollout, RolloutRunner
+
+
+class ExecuteError(ValueError):
+    """Bad execution configuration."""
+
+
+@dataclass
+class ExecuteConfig:
+    """Execution settings; ``ik`` / ``planner`` / ``phases`` / ``admission`` are the plain dicts of
+    IKConfig, PlannerConfig, PhaseConfig and AdmissionConfig."""
+
+    object_xy: tuple[float, float] = (0.0, 0.0)
+    yaws: tuple[float, ...] = (0.0,)
+    max_rollouts: int | None = None
+    num_points: int = 2048
+    record: bool = True
+    object_points: int = 512
+    dt: float = 0.05
+    ik: dict = field(default_factory=dict)
+    planner: dict = field(default_factory=dict)
+    phases: dict = field(default_factory=dict)
+    admission: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_dict(cls, values: dict | None) -> "ExecuteConfig":
+        values = dict(values or {})
+        unknown = set(values) - {f.name for f in fields(cls)}
+        if unknown:
+            raise ExecuteError(f"unknown execute config keys {sorted(unknown)}")
+        cfg = cls(**values)
+        cfg.object_xy = tuple(float(v) for v in cfg.object_xy)
+        cfg.yaws = tuple(float(v) for v in cfg.yaws) or (0.0,)
+        if cfg.max_rollouts is not None and int(cfg.max_rollouts) < 0:
+            raise ExecuteError(f"execute.max_rollouts must be >= 0 or null, got {cfg.max_rollouts}")
+        return cfg
+
+
+@dataclass
+class ExecutedCandidate:
+    """One executed grasp: its keyframe, IK solution, plan and rollout (rollout None when IK or
+    planning rejected it; ``failure`` is then that stage's reason)."""
+
+    grasp: RefinedGrasp
+    keyframe: Keyframe | None
+    ik: Any
+    failure: FailureReason | None
+    stage: str
+    rollout: Rollout | None = None
+    plan: Any = None
+    timings: dict = field(default_factory=dict)
+
+
+def world_points(asset, keyframe_world_from_object: np.ndarray, n: int, seed: int) -> np.ndarray:
+    """(n, 3) object surface points in the world at the keyframe's object pose (m)."""
+    import trimesh
+
+    pts, _ = trimesh.sample.sample_surface_even(asset.mesh, n, seed=seed) if n else (np.zeros((0, 3)), None)
+    if len(pts) < n:
+        pts = np.asarray(asset.mesh.sample(n, seed=seed)) if hasattr(asset.mesh, "sample") else pts
+    pts = np.asarray(pts, dtype=np.float64)
+    return pts @ keyframe_world_from_object[:3, :3].T + keyframe_world_from_object[:3, 3]
+
+
+def select_for_execution(grasps: list[RefinedGrasp], max_rollouts: int | None) -> list[int]:
+    """Indices of the statically admitted grasps, best G1 (Q1) first, at most ``max_rollouts``."""
+    idx = [i for i, g in enumerate(grasps) if g.failure is None]
+    idx.sort(key=lambda i: -float(getattr(grasps[i].metrics, "q1", 0.0) if not isinstance(grasps[i].metrics, dict)
+                                   else grasps[i].metrics.get("q1", 0.0)))
+    return idx if max_rollouts is None else idx[: int(max_rollouts)]
+
+
+class ObjectExecutor:
+    """Executes grasps of ONE object (one env, one IK/collision model); see the module docstring."""
+
+    def __init__(self, asset, cfg: ExecuteConfig, *, object_dir: str | None = None, device: str = "cpu",
+                 env_kwargs: dict | None = None):
+        from synmandex_envs.robots.bimanual import arm_home_pose, hand_spec
+
+        from .collision import RobotSphereModel
+        from .ik import IKConfig
+        from .planner import PlannerConfig
+
+        self.asset, self.cfg, self.device = asset, cfg, device
+        self.ik_cfg = IKConfig.from_dict(dict(cfg.ik))
+        self.planner_cfg = PlannerConfig.from_dict(dict(cfg.planner))
+        self.phase_cfg = PhaseConfig.from_dict(dict(cfg.phases))
+        self.home = arm_home_pose()
+        self.open_hands = {s: hand_spec(s).open_pose_vector() for s in ("left", "right")}
+        self.collision = RobotSphereModel(device=device)
+        self.limits = torch.stack([self.collision.kin.lower, self.collision.kin.upper], 1).cpu().numpy().astype(np.float64)
+        self.runner = RolloutRunner(asset.object_id, object_dir, record=cfg.record, num_points=cfg.num_points,
+                                    object_xy=cfg.object_xy, admission=AdmissionConfig.from_dict(dict(cfg.admission)),
+                                    env_kwargs=env_kwargs)
+
+    def close(self) -> None:
+        self.runner.close()
+
+    # ------------------------------------------------------------------ IK over grasps x yaws
+    def solve_keyframes(self, grasps: list[RefinedGrasp], seed: int) -> list[tuple[Keyframe, Any]]:
+        """Per grasp: (keyframe, IK solution) at the first yaw of ``yaws`` with a valid solution (else
+        the last yaw's). Each yaw is one batched solve over the grasps still unsolved."""
+        from .ik import HandTarget, solve_ik_batch
+
+        rest = self.asset.rest_pose
+        out: list[tuple[Keyframe, Any] | None] = [None] * len(grasps)
+        todo = list(range(len(grasps)))
+        for yaw in self.cfg.yaws:
+            if not todo:
+                break
+            kfs = [make_keyframe(grasps[i], rest.position, rest.quaternion, self.cfg.object_xy, yaw) for i in todo]
+            targets = [[HandTarget(s, h.world_from_root, h.joints) for s, h in kf.hands.items()] for kf in kfs]
+            points = [world_points(self.asset, kf.world_from_object, self.cfg.object_points, seed) for kf in kfs]
+            sols = solve_ik_batch(targets, object_points=points, cfg=self.ik_cfg, device=self.device,
+                                  home_q=self.home, seed=seed)
+            for i, kf, sol in zip(todo, kfs, sols):
+                out[i] = (kf, sol)
+            todo = [i for i, sol in zip(todo, sols) if sol.failure is not None]
+        return out
+
+    # ------------------------------------------------------------------ one candidate
+    def execute(self, grasp: RefinedGrasp, keyframe: Keyframe, sol, seed: int) -> ExecutedCandidate:
+        if sol.failure is not None:
+            return ExecutedCandidate(grasp, keyframe, sol, sol.failure, "ik")
+        t0 = time.perf_counter()
+        sides = list(keyframe.hands)
+        q_grasp = np.asarray(sol.q, dtype=np.float64)
+        pre_start = q_grasp.copy()
+        for s in sides:
+            pre_start[hand_slices(s)[1]] = self._open_fraction(keyframe.hands[s].joints, s)
+        back = straight_move(pre_start, {s: keyframe.hands[s].backed_off(self.phase_cfg.pregrasp_offset) for s in sides},
+                             device=self.device)
+        up = straight_move(q_grasp, {s: keyframe.hands[s].raised(self.phase_cfg.lift_height) for s in sides},
+                           device=self.device)
+        q_pre, q_lift = back.q, up.q
+        timings = {"local_ik_s": time.perf_counter() - t0}
+        if max(list(back.pos_err.values()) + list(up.pos_err.values())) > self.ik_cfg.reject_wrist_pos:
+            return ExecutedCandidate(grasp, keyframe, sol, FailureReason.ik_unreachable, "pregrasp_or_lift_ik",
+                                     timings=timings)
+        pts = world_points(self.asset, keyframe.world_from_object, self.cfg.object_points, seed)
+        t0 = time.perf_counter()
+        approach = self._plan_approach(q_pre, sides, pts)
+        timings["plan_s"] = time.perf_counter() - t0
+        if approach is None:
+            return ExecutedCandidate(grasp, keyframe, sol, FailureReason.arm_collision, "approach_plan", timings=timings)
+        plan = build_plan(home=self.home, approach_path=approach, pregrasp=q_pre, grasp=q_grasp, lift=q_lift,
+                          sides=sides, open_hands=self.open_hands, limits=self.limits, cfg=self.phase_cfg)
+        t0 = time.perf_counter()
+        rollout = self.runner.run(plan, seed=seed, object_yaw=keyframe.object_yaw)
+        timings["rollout_s"] = time.perf_counter() - t0
+        return ExecutedCandidate(grasp, keyframe, sol, rollout.failure, "rollout", rollout, plan, timings)
+
+    def _open_fraction(self, grasp_joints: np.ndarray, side: str) -> np.ndarray:
+        f = self.phase_cfg.pregrasp_open_fraction
+        return (1 - f) * np.asarray(grasp_joints) + f * self.open_hands[side]
+
+    def _plan_approach(self, q_pre: np.ndarray, sides: list[str], points: np.ndarray) -> np.ndarray | None:
+        """Planner waypoints (W, 36) home -> q_pre in the moving arms' joints (hands interpolated
+        linearly from open to the pre-grasp fingers along the path), or None when unsolved."""
+        from .planner import plan_joint_path, retime
+
+        arm_idx = np.concatenate([np.arange(36)[hand_slices(s)[0]] for s in sides])
+        fixed = q_pre.copy()  # hands at the pre-grasp fingers for the check (open-ish: the widest)
+
+        def embed(arms: np.ndarray) -> np.ndarray:
+            full = np.repeat(fixed[None], len(arms), 0)
+            full[:, arm_idx] = arms
+            return full
+
+        def is_valid(arms: np.ndarray) -> np.ndarray:
+            return self.collision.is_collision_free(embed(np.asarray(arms)), points, self.ik_cfg.margins)
+
+        start = self.home[arm_idx]
+        res = plan_joint_path(start, q_pre[arm_idx], self.limits[arm_idx, 0], self.limits[arm_idx, 1], is_valid,
+                              self.planner_cfg)
+        if not res.solved:
+            return None
+        path = embed(res.path)
+        frac = np.linspace(0.0, 1.0, len(path))[:, None]
+        for s in sides:
+            h = hand_slices(s)[1]
+            path[:, h] = (1 - frac) * self.home[h] + frac * q_pre[h]
+        path[0] = self.home
+        cfg = self.planner_cfg
+        return retime(path, self.cfg.dt, cfg.max_joint_vel, cfg.max_joint_acc)
