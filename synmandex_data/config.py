@@ -1,4 +1,4 @@
-"""Config records built from plain dicts (Hydra/OmegaConf sections converted to dicts)."""
+"""Config records built from plain dicts (Hydra/OmegaConf sections converted to dicts by :func:`plain`)."""
 from __future__ import annotations
 
 import dataclasses
@@ -15,3 +15,16 @@ def known_fields(record_type: type, values: dict | None, error: type[Exception],
     if unknown:
         raise error(f"unknown {what} {sorted(unknown)}{hint}")
     return values
+
+
+def plain(cfg: Any) -> dict[str, Any]:
+    """A command config as a plain, resolved dict (a Hydra/OmegaConf DictConfig is converted, a
+    mapping copied, None gives ``{}``): the command layer calls this, library functions then take
+    plain values or config dataclasses, never a DictConfig."""
+    from omegaconf import OmegaConf
+
+    if cfg is None:
+        return {}
+    if OmegaConf.is_config(cfg):
+        return dict(OmegaConf.to_container(cfg, resolve=True))
+    return dict(cfg)

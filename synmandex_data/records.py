@@ -7,7 +7,7 @@ vectors are radians in the hand spec's ``actuated_joint_names`` order.
 from __future__ import annotations
 
 import enum
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -50,6 +50,14 @@ class Provenance:
         if self.source not in SEED_SOURCES:
             raise RecordError(f"provenance source must be one of {SEED_SOURCES}, got {self.source!r}")
 
+    def to_dict(self) -> dict[str, Any]:
+        return {"object_id": self.object_id, "source": self.source, "seed_index": int(self.seed_index),
+                "rng_seed": int(self.rng_seed)}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "Provenance":
+        return cls(**_fields(cls, d))
+
 
 @dataclass
 class HandPose:
@@ -77,6 +85,10 @@ class HandPose:
         return {"side": self.side, "position": self.position.tolist(), "quaternion": self.quaternion.tolist(),
                 "joints": self.joints.tolist(), "hand": self.hand}
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "HandPose":
+        return cls(**_fields(cls, d))
+
 
 @dataclass
 class RobotSeed:
@@ -103,6 +115,16 @@ class RobotSeed:
                 return p
         raise RecordError(f"seed has no {side!r} hand (sides: {[p.side for p in self.poses]})")
 
+    def to_dict(self) -> dict[str, Any]:
+        """``{"poses": [HandPose dicts], "provenance": {...}}``: the layout of the retarget command's
+        ``<object_id>.json`` lists, which ``refine init=seeds`` reads back with :meth:`from_dict`."""
+        return {"poses": [p.to_dict() for p in self.poses], "provenance": self.provenance.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "RobotSeed":
+        d = _fields(cls, d)
+        return cls([HandPose.from_dict(p) for p in d["poses"]], Provenance.from_dict(d["provenance"]))
+
 
 @dataclass
 class RefinedGrasp:
@@ -125,7 +147,31 @@ class RefinedGrasp:
         metrics = asdict(m) if hasattr(m, "__dataclass_fields__") else dict(m or {})
         return {"poses": [p.to_dict() for p in self.poses], "metrics": _plain(metrics),
                 "failure": None if self.failure is None else self.failure.value,
-                "provenance": asdict(self.provenance), "extras": _plain(self.extras)}
+                "provenance": self.provenance.to_dict(), "extras": _plain(self.extras)}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> "RefinedGrasp":
+        """Inverse of :meth:`to_dict`; ``metrics`` becomes a ``GraspMetrics`` again (None stays None)."""
+        d = _fields(cls, d)
+        metrics = d.get("metrics")
+        if metrics:
+            from synmandex_data.grasp.metrics import GraspMetrics
+
+            metrics = GraspMetrics(**_fields(GraspMetrics, metrics))
+        failure = d.get("failure")
+        return cls([HandPose.from_dict(p) for p in d["poses"]], metrics or None,
+                   None if failure is None else FailureReason(failure), Provenance.from_dict(d["provenance"]),
+                   dict(d.get("extras") or {}))
+
+
+def _fields(record_type: type, d: dict[str, Any]) -> dict[str, Any]:
+    """``d`` after checking it is a dict whose keys are all fields of ``record_type``."""
+    if not isinstance(d, dict):
+        raise RecordError(f"{record_type.__name__} needs a dict, got {type(d).__name__}")
+    unknown = set(d) - {f.name for f in fields(record_type)}
+    if unknown:
+        raise RecordError(f"unknown {record_type.__name__} keys {sorted(unknown)}")
+    return dict(d)
 
 
 def _plain(obj):

@@ -1,13 +1,17 @@
 # python -m synmandex_data corpus [key=value ...]
 # Taxonomy pre-grasp corpus (synmandex_data/human_prior/corpus.py): one <object_id>.npz of
 # HumanPreGrasp records per object (+ <object_id>.json statistics), summary.json, gallery.png.
-# Read back with synmandex_data.human_prior.corpus.load_corpus(output_dir).
+# Read back with synmandex_data.human_prior.corpus.load_corpus(out_dir).
 split: train            # manifest split the corpus covers
-n_objects: null         # null: the whole split; an int: that many, round-robin over classes
+n_objects: null         # null: the whole split; an int: that many, spread evenly over the (class-sorted) split
 object_ids: null        # explicit list of object ids (overrides split / n_objects)
-output_dir: outputs/corpus
-seed: 0                 # mixed with each object id: an object's records do not depend on the others
+object_dir: null        # a mesh folder instead of the manifest (one object per sub-folder or mesh file)
+out_dir: outputs/corpus
+seed: 0                 # per object SeedSequence([seed, *object_id bytes]): an object's records do not depend on the others
 overwrite: false        # false: objects with a finished <id>.json are skipped (resumable)
+workers: 1              # objects synthesized at once in spawned processes
+threads: null           # torch threads per process (null: torch's default)
+executor: local
 gallery:
   enabled: true
   file: gallery.png

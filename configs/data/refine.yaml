@@ -1,17 +1,22 @@
 # python -m synmandex_data refine split=heldout n_objects=3 hands=[xhand_right] n_seeds=240 init=random
 # Force-closure refinement (paper Sec. 3.2, Eq. 4-5; Table 2; App. B.3, H.1). Units: m, rad.
+# Objects (synmandex_envs.objects.source.select_objects): manifest split / count / ids, or a mesh folder.
 split: heldout
 n_objects: 3              # null = every object of the split (spread evenly over the manifest otherwise)
 object_ids: null          # explicit list overrides split / n_objects
+object_dir: null          # a mesh folder (one object per sub-folder or mesh file, e.g. ../shared/objects/dexycb);
+                          #   ids are the entry names; objects that cannot be imported are skipped with their reason
 hands: [xhand_right]      # one spec (unimanual) or [xhand_left, xhand_right] (bimanual)
 n_seeds: 240
 init: random              # random (Optimization-only baseline) | seeds (RobotSeed json per object)
 seeds_dir: null           # for init=seeds: <seeds_dir>/<object_id>.json
-seed: 0
+seed: 0                   # base seed; each object's RNG seed is SeedSequence([seed, *object_id bytes])
 table: true               # false: the object floats at its rest pose (no table term; results tagged _notable)
 device: cpu
 threads: 1                # torch threads per process (2 shared cores here: 1 avoids oversubscription)
 workers: 1                # objects refined at once in separate processes (2 uses both cores here)
+executor: local           # synmandex_data.runner executor (local: inline or a process pool)
+overwrite: false          # false: objects with a finished <tag>/<id>.npz + .json are skipped (resumable)
 out_dir: outputs/refine
 object_points: 256        # object surface samples for the object-in-hand term
 sdf: {resolution: 40, padding: 0.03, tolerance: 1.0}   # grid SDF; exact fallback off (tolerance >> voxel)

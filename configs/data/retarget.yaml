@@ -5,14 +5,18 @@
 # (read by `refine init=seeds seeds_dir=<out_dir>`) and summary.json. Units: m, rad.
 records: outputs/corpus      # corpus directory (per-object npz) or one HumanPreGrasp records npz
 object_ids: null             # null: every object in the records
+n_objects: null              # null: all of them; an int: that many, spread evenly over the sorted ids
+object_dir: null             # a mesh folder: only the records of its entries (ids = entry names)
 out_dir: outputs/seeds
 hands: [xhand_right]         # built-in specs, one per side, as refine's hands; records of other sides are dropped
 bimanual: false              # false: one seed per hand; true: only left+right pairs as two-hand seeds
                              #   (needs hands=[xhand_left,xhand_right]); shadow_right works as a hand too
 source: human_prior          # provenance source: human_prior | taxonomy | retarget_only | random
-seed: 0                      # recorded in provenance (retargeting is deterministic)
+seed: 0                      # provenance rng_seed = SeedSequence([seed, *object_id bytes]) (retargeting is deterministic)
 device: cpu
-threads: 1
+threads: 1                   # torch threads per process
+workers: 1                   # objects retargeted at once in spawned processes
+executor: local
 overwrite: false             # false: objects with an existing json are skipped (resumable)
 cache_dir: null              # g_psi checkpoints; null: $SYNMANDEX_CACHE_DIR/retarget
 real_motion: null            # null: ../shared human keypoint motion when present; false: synthesized only

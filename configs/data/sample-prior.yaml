@@ -1,13 +1,20 @@
 # python -m synmandex_data sample-prior checkpoint=outputs/human_prior/prior.pt split=heldout
+# Writes <out_dir>/<object_id>.npz (HumanPreGrasp records, read by `retarget records=<out_dir>`) + summary.json.
 checkpoint: outputs/human_prior/prior.pt
 split: heldout
-object_ids: null
-out: outputs/human_prior/samples_${split}.npz
+n_objects: null         # null: the whole split; an int: that many, spread evenly over the split
+object_ids: null        # explicit list (overrides split / n_objects)
+object_dir: null        # a mesh folder instead of the manifest (one object per sub-folder or mesh file)
+out_dir: outputs/human_prior/samples_${split}
 n: 32
 ddim_steps: 20          # 0 = full ancestral DDPM
 side: null              # null = any; or left / right
 grasp_type: null
 hand_role: null
-seed: 0
+seed: 0                 # per object SeedSequence([seed, *object_id bytes]) seeds labels and noise
 device: cpu
+workers: 1              # objects sampled at once in spawned processes
+threads: null           # torch threads per process (null: torch's default)
+executor: local
+overwrite: false        # false: objects with an existing <id>.npz are skipped (resumable)
 bps: {n_points: 1024, radius: 0.2, seed: 0}

@@ -1,5 +1,6 @@
 # python -m synmandex_data train-prior [corpus=outputs/corpus]   (a corpus directory or a records npz)
 corpus: outputs/corpus
+object_dir: null        # mesh folder the records' objects come from (null: manifest ids)
 checkpoint: outputs/human_prior/prior.pt
 device: cpu
 bps: {n_points: 1024, radius: 0.2, seed: 0}

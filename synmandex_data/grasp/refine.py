@@ -1,32 +1,40 @@
-"""``python -m synmandex_data refine``: force-closure refinement over a manifest subset (Table 2).
+"""``python -m synmandex_data refine``: force-closure refinement over a set of objects (Table 2).
 
-Per object: build the SDF and surface samples, draw (``init=random``) or read (``init=seeds``)
-the seeds, optimize them all at once, evaluate the Table-2 metrics, assign a FailureReason per
-candidate (optionally the SAPIEN floating-hand check for the best admitted ones), and write
-``<out_dir>/<tag>/<object_id>.npz`` + ``.json`` atomically. Objects whose result file exists
-are skipped (resumable). At the end ``summary.json`` / ``summary.md`` hold, per hand tag, the FC
-rate, contact rate, mean max penetration (mm) and mean G1 over all candidates, and
-``gallery/<object_id>.png`` shows the best grasps. Config: ``configs/data/refine.yaml``.
+Per object (:func:`refine_object`, an ``ObjectAsset`` + :class:`RefineConfig`): build the SDF
+and surface samples, draw (``init=random``) or read (``init=seeds``, :func:`load_seeds`) the
+seeds, optimize them all at once, evaluate the Table-2 metrics, assign a FailureReason per
+candidate (optionally the SAPIEN floating-hand check for the best admitted ones). The command
+runs :class:`RefineJob` over the selected objects (manifest split / count / ids, or a mesh
+folder ``object_dir=PATH``) with :func:`synmandex_data.runner.run_objects` and writes
+``<out_dir>/<tag>/<object_id>.npz`` + ``.json`` atomically; finished objects are skipped
+(resumable), unusable ones are listed with their reason in ``<out_dir>/run_<tag>.json``. At the
+end ``summary.json`` / ``summary.md`` hold, per hand tag, the FC rate, contact rate, mean max
+penetration (mm) and mean G1 over all candidates, and ``gallery/<object_id>.png`` shows the best
+grasps. Config: ``configs/data/refine.yaml``.
 """
 from __future__ import annotations
 
+import functools
 import json
-import os
-import tempfile
 import time
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf
 
+from synmandex_data.config import known_fields, plain
 from synmandex_data.records import FailureReason, RefinedGrasp, RobotSeed
+from synmandex_data.runner import (FilesDone, ObjectRef, ObjectSelection, RunConfig, SkipObject, atomic_write,
+                                   object_seed, run_objects, write_json)
 from synmandex_envs.robots.spec import load_builtin
 
 from .energies import EnergyOptions, EnergyWeights, HandModel, ObjectGeometry
 from .init import RandomInitConfig, random_seeds, seeds_to_tensors, tensors_to_seeds
 from .optimizer import GraspOptimizer, MetricsConfig, OptimizerConfig, candidate_metrics
+from .stability import StabilityConfig
 
 
 class RefineError(RuntimeError):
@@ -57,121 +65,186 @@ def failure_reason(m, terms: dict[str, float], adm: Admission) -> FailureReason 
     return None
 
 
-# ----------------------------------------------------------------------------------------- helpers
-def _atomic_write(path: Path, write) -> None:
-    """Write via a temp file in the same folder + rename, so a crash never leaves a partial file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+# ----------------------------------------------------------------------------------------- config
+# Keys of configs/data/refine.yaml that belong to the command (objects, output, processes), not to
+# the refinement of one object; RefineConfig.from_dict ignores them so the whole yaml converts.
+COMMAND_KEYS = frozenset({"split", "n_objects", "object_ids", "object_dir", "out_dir", "workers", "threads",
+                          "executor", "overwrite", "device", "seeds_dir", "gallery"})
 
 
-def select_objects(cfg: DictConfig) -> list[str]:
-    """Object ids: ``object_ids`` if given, else ``n_objects`` spread evenly over ``split``."""
-    from synmandex_envs.objects import list_objects
+@dataclass
+class RefineConfig:
+    """Refinement of one object (``configs/data/refine.yaml`` minus :data:`COMMAND_KEYS`).
 
-    if cfg.get("object_ids"):
-        return [str(o) for o in cfg.object_ids]
-    ids = [r.object_id for r in list_objects(cfg.split)]
-    n = cfg.get("n_objects")
-    if n is None or int(n) >= len(ids):
-        return ids
-    pick = np.unique(np.linspace(0, len(ids) - 1, int(n)).round().astype(int))
-    return [ids[i] for i in pick]
+    ``hands``: built-in spec names, one per side (one: unimanual; left + right: bimanual);
+    ``n_seeds`` random seeds (``init=random``) or at most that many read seeds (``init=seeds``);
+    ``seed``: base seed of the surface samples, mixed with the object id for the per-object RNG
+    (:func:`synmandex_data.runner.object_seed`); ``table``: False floats the object at its rest
+    pose (no table term); ``object_points`` surface samples; ``sdf``: ``ObjectSDF.from_mesh``
+    keywords; ``stability``: the SAPIEN floating-hand check on the ``stability_top_k`` best
+    admitted grasps (None: off). Units: m, rad."""
+
+    hands: list[str] = field(default_factory=lambda: ["xhand_right"])
+    n_seeds: int = 240
+    init: str = "random"
+    seed: int = 0
+    table: bool = True
+    object_points: int = 256
+    sdf: dict = field(default_factory=lambda: {"resolution": 40, "padding": 0.03, "tolerance": 1.0})
+    init_random: RandomInitConfig = field(default_factory=RandomInitConfig)
+    weights: EnergyWeights = field(default_factory=EnergyWeights)
+    options: EnergyOptions = field(default_factory=EnergyOptions)
+    optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
+    metrics: MetricsConfig = field(default_factory=MetricsConfig)
+    admission: Admission = field(default_factory=Admission)
+    stability: StabilityConfig | None = None
+    stability_top_k: int = 3
+
+    def __post_init__(self):
+        if self.init not in ("random", "seeds"):
+            raise RefineError(f"init must be 'random' or 'seeds', got {self.init!r}")
+
+    @property
+    def tag(self) -> str:
+        """Result folder name: hands, init and ``_notable`` without the table (``xhand_right_random``)."""
+        return "+".join(self.hands) + f"_{self.init}" + ("" if self.table else "_notable")
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "RefineConfig":
+        """From the plain refine config (the yaml layout: ``energy.weights`` / ``energy.options``,
+        ``stability.enabled`` / ``top_k``); command keys are ignored, unknown keys raise."""
+        d = {k: v for k, v in dict(d).items() if k not in COMMAND_KEYS}
+        energy = known_fields(_Energy, d.pop("energy", None), RefineError, "energy keys")
+        stab = dict(d.pop("stability", None) or {})
+        enabled, top_k = bool(stab.pop("enabled", False)), int(stab.pop("top_k", 3))
+        d = known_fields(cls, d, RefineError, "refine keys")
+        nested = {"init_random": RandomInitConfig, "optimizer": OptimizerConfig, "metrics": MetricsConfig,
+                  "admission": Admission}
+        for key, kind in nested.items():
+            if key in d:
+                d[key] = kind.from_dict(d[key]) if hasattr(kind, "from_dict") else kind(**d[key])
+        return cls(**d, weights=EnergyWeights.from_dict(energy.get("weights")),
+                   options=EnergyOptions(**(energy.get("options") or {})),
+                   stability=StabilityConfig(**stab) if enabled else None, stability_top_k=top_k)
 
 
-def hand_models(cfg: DictConfig, device) -> dict[str, HandModel]:
-    """side -> HandModel for the configured hands (one for unimanual, left + right for bimanual)."""
+@dataclass
+class _Energy:
+    weights: dict | None = None
+    options: dict | None = None
+
+
+def as_refine_config(cfg: "RefineConfig | Mapping[str, Any]") -> RefineConfig:
+    """``cfg`` itself, or a RefineConfig from a refine config mapping (a DictConfig is converted)."""
+    if isinstance(cfg, RefineConfig):
+        return cfg
+    return RefineConfig.from_dict(plain(cfg))
+
+
+# ----------------------------------------------------------------------------------------- pieces
+def hand_models(hands: Sequence[str], device) -> dict[str, HandModel]:
+    """side -> HandModel for the built-in specs ``hands`` (one for unimanual, left + right for
+    bimanual). A refine config (anything with ``.hands``) is accepted too."""
+    names = [str(h) for h in getattr(hands, "hands", hands)]
     models = {}
-    for name in cfg.hands:
-        spec = load_builtin(str(name))
+    for name in names:
+        spec = load_builtin(name)
         if spec.side in models:
-            raise RefineError(f"two hands of side {spec.side!r} in hands={list(cfg.hands)}")
+            raise RefineError(f"two hands of side {spec.side!r} in hands={names}")
         models[spec.side] = HandModel(spec, device=device)
     return models
 
 
-def object_geometry(asset, cfg: DictConfig, device) -> ObjectGeometry:
+@functools.lru_cache(maxsize=4)
+def _cached_models(hands: tuple[str, ...], device: str) -> dict[str, HandModel]:
+    return hand_models(hands, torch.device(device))
+
+
+def object_geometry(asset, cfg: "RefineConfig | Mapping[str, Any]", device) -> ObjectGeometry:
+    """SDF + seeded surface samples of ``asset`` (table plane at its rest pose when ``cfg.table``)."""
     from .sdf import ObjectSDF, SDFError
 
-    kw = OmegaConf.to_container(cfg.sdf)
+    cfg = as_refine_config(cfg)
     try:
-        sdf = ObjectSDF.from_mesh(asset.mesh, device=device, **kw)
+        sdf = ObjectSDF.from_mesh(asset.mesh, device=device, **cfg.sdf)
     except SDFError as err:  # a mesh that trimesh calls open after vertex merging: sign by pseudo-normals
         print(f"[refine] {asset.object_id}: {err}; building the SDF with require_watertight=False", flush=True)
-        sdf = ObjectSDF.from_mesh(asset.mesh, device=device, require_watertight=False, **kw)
+        sdf = ObjectSDF.from_mesh(asset.mesh, device=device, require_watertight=False, **cfg.sdf)
     # Without the table the object floats at its rest pose (DexGraspNet's setting): no table
     # term, and random seeds may approach from below.
-    rest = asset.rest_pose.matrix() if bool(cfg.table) else None
+    rest = asset.rest_pose.matrix() if cfg.table else None
     return ObjectGeometry.from_mesh(asset.mesh, sdf, rest, n_points=int(cfg.object_points),
                                     seed=int(cfg.seed), device=device)
 
 
-def load_seeds(cfg: DictConfig, object_id: str) -> list[RobotSeed]:
-    """``<seeds_dir>/<object_id>.json``: a list of RobotSeed dicts (poses + provenance)."""
-    from synmandex_data.records import HandPose, Provenance
+class SeedsMissing(SkipObject):
+    """No seed file for an object (e.g. retarget found no usable pre-grasp for it): skip the object."""
 
-    if not cfg.get("seeds_dir"):
-        raise RefineError("init=seeds needs seeds_dir=<folder with <object_id>.json seed lists>")
-    path = Path(cfg.seeds_dir) / f"{object_id}.json"
+
+def load_seeds(seeds_dir: str | Path, object_id: str, n_seeds: int | None = None) -> list[RobotSeed]:
+    """The first ``n_seeds`` (None: all) RobotSeeds of ``<seeds_dir>/<object_id>.json``, the list
+    the retarget command writes (:meth:`RobotSeed.to_dict` rows)."""
+    path = Path(seeds_dir) / f"{object_id}.json"
     if not path.is_file():
-        raise RefineError(f"no seeds for {object_id}: {path} is missing")
-    rows = json.loads(path.read_text())
-    return [RobotSeed([HandPose(**p) for p in r["poses"]], Provenance(**r["provenance"])) for r in rows][: cfg.n_seeds]
+        raise SeedsMissing(f"no seeds for {object_id}: {path} is missing")
+    seeds = [RobotSeed.from_dict(r) for r in json.loads(path.read_text())]
+    return seeds if n_seeds is None else seeds[: int(n_seeds)]
 
 
 # ----------------------------------------------------------------------------------------- one object
-def refine_object(object_id: str, models: dict[str, HandModel], cfg: DictConfig, device) -> dict:
-    """Refine and evaluate all seeds of one object; returns arrays + records for writing."""
-    from synmandex_envs.objects import get_object
+@dataclass
+class RefineResult:
+    """One object's refined candidates (``grasps``, in seed order), optimizer wall time (s),
+    metric wall time (s), optimizer steps run, and the object geometry it used."""
 
-    asset = get_object(object_id)
+    grasps: list[RefinedGrasp]
+    opt_seconds: float
+    metric_seconds: float
+    steps: int
+    obj: ObjectGeometry
+
+
+def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device,
+                  seeds: list[RobotSeed] | None = None, rng_seed: int | None = None) -> RefineResult:
+    """Refine and evaluate seeds on one object (``asset``: an ObjectAsset, object frame).
+
+    ``seeds``: RobotSeeds holding exactly the hands of ``models`` (e.g. :func:`load_seeds`);
+    None draws ``cfg.n_seeds`` random ones (``cfg.init`` must be ``random`` then). ``rng_seed``:
+    the per-object RNG seed (random seeds, contact resampling); None:
+    ``object_seed(cfg.seed, asset.object_id)``, what the refine command uses."""
+    cfg = as_refine_config(cfg)
+    object_id = asset.object_id
     obj = object_geometry(asset, cfg, device)
-    rng_seed = int(np.random.SeedSequence([int(cfg.seed), *object_id.encode()]).generate_state(1)[0])
-    if cfg.init == "random":
-        seeds = random_seeds(models, asset.mesh, obj, object_id, int(cfg.n_seeds), rng_seed,
-                             RandomInitConfig(**OmegaConf.to_container(cfg.init_random)))
-    elif cfg.init == "seeds":
-        seeds = load_seeds(cfg, object_id)
-    else:
-        raise RefineError(f"init must be 'random' or 'seeds', got {cfg.init!r}")
+    rng_seed = object_seed(cfg.seed, object_id) if rng_seed is None else int(rng_seed)
+    if seeds is None:
+        if cfg.init != "random":
+            raise RefineError(f"{object_id}: init={cfg.init!r} needs seeds (see load_seeds)")
+        seeds = random_seeds(models, asset.mesh, obj, object_id, int(cfg.n_seeds), rng_seed, cfg.init_random)
     init = seeds_to_tensors(seeds, models)
-    ocfg = OptimizerConfig.from_dict(OmegaConf.to_container(cfg.optimizer))
-    ocfg.seed = rng_seed
-    opt = GraspOptimizer(models, obj, EnergyWeights.from_dict(OmegaConf.to_container(cfg.energy.weights)), ocfg,
-                         EnergyOptions(**OmegaConf.to_container(cfg.energy.options)))
+    ocfg = replace(cfg.optimizer, seed=rng_seed)
+    opt = GraspOptimizer(models, obj, cfg.weights, ocfg, cfg.options)
     res = opt.run(init)
     t0 = time.perf_counter()
-    mcfg = MetricsConfig(**OmegaConf.to_container(cfg.metrics))
-    metrics = candidate_metrics(obj, models, res.roots, res.joints, mcfg)
+    metrics = candidate_metrics(obj, models, res.roots, res.joints, cfg.metrics)
     metric_s = time.perf_counter() - t0
-    adm = Admission(**OmegaConf.to_container(cfg.admission))
     terms = {k: v.detach().cpu().numpy() for k, v in res.terms.items()}
     finals = tensors_to_seeds({s: (res.roots[s], res.joints[s]) for s in models}, models, object_id, "random", 0)
     grasps = []
     for i, (m, seed) in enumerate(zip(metrics, seeds)):
         t_i = {k: float(v[i]) for k, v in terms.items()}
-        grasps.append(RefinedGrasp(finals[i].poses, m, failure_reason(m, t_i, adm), seed.provenance,
+        grasps.append(RefinedGrasp(finals[i].poses, m, failure_reason(m, t_i, cfg.admission), seed.provenance,
                                    {"energy": float(res.energy[i]), **t_i}))
     # The SAPIEN check simulates one floating XHand (the floating URDF is built for XHand).
-    if cfg.stability.enabled and len(models) == 1 and all(m.spec.name.startswith("xhand") for m in models.values()):
-        _stability(grasps, asset, cfg)
-    return {"grasps": grasps, "asset": asset, "opt_seconds": res.seconds, "metric_seconds": metric_s,
-            "steps": res.steps, "obj": obj}
+    if cfg.stability is not None and len(models) == 1 and all(m.spec.name.startswith("xhand") for m in models.values()):
+        _stability(grasps, asset, cfg.stability, cfg.stability_top_k)
+    return RefineResult(grasps, res.seconds, metric_s, res.steps, obj)
 
 
-def _stability(grasps: list[RefinedGrasp], asset, cfg: DictConfig) -> None:
+def _stability(grasps: list[RefinedGrasp], asset, scfg: StabilityConfig, top_k: int) -> None:
     """SAPIEN floating-hand check on the ``top_k`` admitted grasps by G1 (others keep their status)."""
-    from .stability import StabilityConfig, floating_stability
+    from .stability import floating_stability
 
-    scfg = StabilityConfig(**{k: v for k, v in OmegaConf.to_container(cfg.stability).items()
-                              if k not in ("enabled", "top_k")})
-    admitted = sorted([g for g in grasps if g.admitted], key=lambda g: -g.metrics.q1)[: int(cfg.stability.top_k)]
+    admitted = sorted([g for g in grasps if g.admitted], key=lambda g: -g.metrics.q1)[: int(top_k)]
     for g in admitted:
         report = floating_stability(g, asset, scfg)
         g.extras["stability"] = report.as_dict()
@@ -179,9 +252,10 @@ def _stability(grasps: list[RefinedGrasp], asset, cfg: DictConfig) -> None:
             g.failure = FailureReason.floating_unstable
 
 
-def write_object(out: Path, object_id: str, result: dict) -> None:
-    """``<object_id>.npz`` (poses, metrics, failure codes) and ``<object_id>.json`` (records)."""
-    grasps = result["grasps"]
+def write_object(out: Path, asset, result: RefineResult) -> None:
+    """``<object_id>.npz`` (poses, metrics, failure codes) and ``<object_id>.json`` (records), atomically;
+    the json (written last) marks the object finished."""
+    grasps = result.grasps
     arrays = {"q1": np.array([g.metrics.q1 for g in grasps]),
               "max_penetration_m": np.array([g.metrics.max_penetration_m for g in grasps]),
               "n_contact_regions": np.array([g.metrics.n_contact_regions for g in grasps]),
@@ -192,10 +266,11 @@ def write_object(out: Path, object_id: str, result: dict) -> None:
         arrays[f"{side}_position"] = np.stack([g.poses[k].position for g in grasps])
         arrays[f"{side}_quaternion"] = np.stack([g.poses[k].quaternion for g in grasps])
         arrays[f"{side}_joints"] = np.stack([g.poses[k].joints for g in grasps])
-    meta = {"object_id": object_id, "opt_seconds": result["opt_seconds"], "metric_seconds": result["metric_seconds"],
-            "steps": result["steps"], "summary": summarize_grasps(grasps), "grasps": [g.to_dict() for g in grasps]}
-    _atomic_write(out / f"{object_id}.json", lambda p: Path(p).write_text(json.dumps(meta)))
-    _atomic_write(out / f"{object_id}.npz", lambda p: np.savez(open(p, "wb"), **arrays))
+    meta = {"object_id": asset.object_id, "class_name": asset.class_name, "opt_seconds": result.opt_seconds,
+            "metric_seconds": result.metric_seconds, "steps": result.steps, "summary": summarize_grasps(grasps),
+            "grasps": [g.to_dict() for g in grasps]}
+    atomic_write(out / f"{asset.object_id}.npz", lambda f: np.savez(f, **arrays))
+    write_json(out / f"{asset.object_id}.json", meta)
 
 
 def summarize_grasps(grasps: list[RefinedGrasp]) -> dict:
@@ -239,8 +314,8 @@ def summarize_dir(out: Path) -> dict:
 
 
 def summarize_classes(rows: list[dict]) -> dict[str, dict]:
-    """Table-2 columns per object class (manifest ``class_name``; ids not in the manifest are
-    grouped under their name without the trailing ``_NNN``), best FC first; ``rows`` are the
+    """Table-2 columns per object class (the row's ``class_name``, else the manifest's; other ids
+    are grouped under their name without the trailing ``_NNN``), best FC first; ``rows`` are the
     per-object result records of one hand-tag folder."""
     from synmandex_envs.objects import list_objects
 
@@ -248,7 +323,8 @@ def summarize_classes(rows: list[dict]) -> dict[str, dict]:
     groups: dict[str, list[dict]] = {}
     for r in rows:
         oid = r["object_id"]
-        groups.setdefault(classes.get(oid, oid.rsplit("_", 1)[0]), []).append(r["summary"])
+        name = r.get("class_name") or classes.get(oid, oid.rsplit("_", 1)[0])
+        groups.setdefault(name, []).append(r["summary"])
     pooled = {name: _pool(summaries) for name, summaries in groups.items()}
     return dict(sorted(pooled.items(), key=lambda kv: -kv[1]["fc_pct"]))
 
@@ -274,8 +350,8 @@ def write_summary(root: Path, tags: list[str]) -> dict:
     for t, r in table.items():
         if r:
             lines += _class_lines(t, r["classes"])
-    _atomic_write(root / "summary.json", lambda p: Path(p).write_text(json.dumps(table, indent=2)))
-    _atomic_write(root / "summary.md", lambda p: Path(p).write_text("\n".join(lines) + "\n"))
+    write_json(root / "summary.json", table, indent=2)
+    atomic_write(root / "summary.md", "\n".join(lines) + "\n")
     from .gallery import summary_chart
 
     summary_chart(table, root / "summary.png")
@@ -283,72 +359,60 @@ def write_summary(root: Path, tags: list[str]) -> dict:
 
 
 # ----------------------------------------------------------------------------------------- command
-def _process_object(object_id: str, models: dict[str, HandModel], cfg: DictConfig, device, out: Path) -> str:
-    """Refine one object, write its results and gallery; returns the object id."""
-    result = refine_object(object_id, models, cfg, device)
-    write_object(out, object_id, result)
-    if cfg.gallery.enabled:
-        from .gallery import grasp_gallery
+@dataclass
+class RefineJob:
+    """The refine command's per-object job (picklable; see :func:`synmandex_data.runner.run_objects`):
+    refine, write ``<out_dir>/<id>.npz|json`` and the gallery; returns the object's Table-2 summary."""
 
-        grasp_gallery(result["asset"], result["grasps"], models, out / "gallery" / f"{object_id}.png",
-                      top_k=int(cfg.gallery.top_k))
-    return object_id
+    cfg: RefineConfig
+    out_dir: str
+    device: str = "cpu"
+    seeds_dir: str | None = None
+    gallery_top_k: int | None = 4
 
+    def __call__(self, ref: ObjectRef, seed: int) -> dict:
+        from .sdf import SDFError
 
-_WORKER: dict = {}
+        models = _cached_models(tuple(self.cfg.hands), self.device)
+        asset = ref.load()
+        seeds = None if self.cfg.init == "random" else load_seeds(self.seeds_dir, ref.object_id, self.cfg.n_seeds)
+        try:
+            result = refine_object(asset, models, self.cfg, torch.device(self.device), seeds, rng_seed=seed)
+        except SDFError as err:
+            raise SkipObject(f"no usable SDF: {err}") from err
+        write_object(Path(self.out_dir), asset, result)
+        if self.gallery_top_k:
+            from .gallery import grasp_gallery
 
-
-def _setup_process(cfg: DictConfig) -> tuple[torch.device, dict[str, HandModel]]:
-    """Torch threads of this process, the device and the hand models of ``cfg``."""
-    torch.set_num_threads(int(cfg.threads))
-    device = torch.device(cfg.device)
-    return device, hand_models(cfg, device)
-
-
-def _worker_init(cfg_dict: dict) -> None:
-    """Per worker process: its config, torch threads and hand models (built once, reused)."""
-    cfg = OmegaConf.create(cfg_dict)
-    device, models = _setup_process(cfg)
-    _WORKER.update(cfg=cfg, device=device, models=models)
-
-
-def _worker_run(object_id: str, out: str) -> str:
-    w = _WORKER
-    return _process_object(object_id, w["models"], w["cfg"], w["device"], Path(out))
+            grasp_gallery(asset, result.grasps, models, Path(self.out_dir) / "gallery" / f"{ref.object_id}.png",
+                          top_k=int(self.gallery_top_k))
+        return summarize_grasps(result.grasps)
 
 
-def main(cfg: DictConfig) -> dict:
-    """Entry point of ``python -m synmandex_data refine`` (see module docstring).
+def main(cfg) -> dict:
+    """Entry point of ``python -m synmandex_data refine`` (see module docstring); returns the summary table.
 
     ``workers > 1`` refines that many objects at once in spawned processes (each with ``threads``
     torch threads and a Q1 pool of one); every finished object is on disk before the next starts,
     so an interrupted run resumes where it stopped."""
-    from tqdm import tqdm
-
-    workers = int(cfg.get("workers", 1))
-    if workers < 1:
-        raise RefineError(f"workers must be >= 1, got {workers}")
-    tag = "+".join(str(h) for h in cfg.hands) + f"_{cfg.init}" + ("" if cfg.table else "_notable")
-    out = Path(cfg.out_dir) / tag
-    todo = [o for o in select_objects(cfg)
-            if not ((out / f"{o}.npz").is_file() and (out / f"{o}.json").is_file())]  # resumable
-    if workers == 1 or len(todo) <= 1:
-        device, models = _setup_process(cfg)
-        for object_id in tqdm(todo, desc=f"refine {tag}"):
-            _process_object(object_id, models, cfg, device, out)
-    else:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        cfg_dict = OmegaConf.to_container(cfg, resolve=True)
-        cfg_dict["metrics"]["workers"] = 1  # no process pool inside a pool worker
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"), initializer=_worker_init,
-                                 initargs=(cfg_dict,)) as pool:
-            futures = [pool.submit(_worker_run, o, str(out)) for o in todo]
-            for f in tqdm(as_completed(futures), total=len(futures), desc=f"refine {tag} ({workers} workers)"):
-                f.result()  # re-raises a worker's error with its traceback
-    # Summarize every hand folder of this out_dir (runs of other hands into the same folder stay listed).
-    root = Path(cfg.out_dir)
+    c = plain(cfg)
+    run = RunConfig.from_config(c)
+    rcfg = RefineConfig.from_dict(c)
+    if run.workers > 1:
+        rcfg.metrics = replace(rcfg.metrics, workers=1)  # no process pool inside a pool worker
+    if rcfg.init == "seeds" and not c.get("seeds_dir"):
+        raise RefineError("init=seeds needs seeds_dir=<folder with <object_id>.json seed lists>")
+    hand_models(rcfg.hands, "cpu")  # a bad hands list fails here, before any worker starts
+    root = Path(c.get("out_dir", "outputs/refine"))
+    out = root / rcfg.tag
+    refs, skipped = ObjectSelection.from_config(c).resolve()
+    gallery = c.get("gallery") or {}
+    job = RefineJob(rcfg, str(out), str(c.get("device", "cpu")), c.get("seeds_dir"),
+                    int(gallery.get("top_k", 4)) if gallery.get("enabled", True) else None)
+    report = run_objects(job, refs, run, is_done=FilesDone(str(out), (".npz", ".json")), skipped=skipped,
+                         desc=f"refine {rcfg.tag}")
     root.mkdir(parents=True, exist_ok=True)
-    tags = sorted({tag} | {p.name for p in root.iterdir() if p.is_dir() and any(p.glob("*.json"))})
+    write_json(root / f"run_{rcfg.tag}.json", report.to_dict(), indent=1)
+    # Summarize every hand folder of this out_dir (runs of other hands into the same folder stay listed).
+    tags = sorted({rcfg.tag} | {p.name for p in root.iterdir() if p.is_dir() and any(p.glob("*.json"))})
     return write_summary(root, tags)

@@ -1,22 +1,39 @@
 """CLI commands of SynManDex-Human: ``train-prior``, ``sample-prior``, ``eval-prior`` (the corpus command lives in :mod:`.corpus`).
 
 Each takes the composed Hydra/OmegaConf config of ``configs/data/<command>.yaml``; they are registered
-in :mod:`synmandex_data` (``python -m synmandex_data train-prior corpus=...``).
+in :mod:`synmandex_data` (``python -m synmandex_data train-prior corpus=...``). Objects are manifest ids,
+or entries of a mesh folder when the config's ``object_dir`` is set
+(:func:`synmandex_envs.objects.source.load_object`).
+
+Per-object library function: :func:`sample_object` (a loaded :class:`HumanPrior` + an ``ObjectAsset``
+-> HumanPreGrasp records). ``sample-prior`` runs it over the selected objects with
+:func:`synmandex_data.runner.run_objects` and writes one ``<out_dir>/<object_id>.npz`` per object
+(a corpus-style folder that ``retarget records=<out_dir>`` and :func:`.corpus.load_corpus` read).
 """
 from __future__ import annotations
 
+import functools
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
 
+from synmandex_data.config import known_fields, plain
+
 from .bps import BPSEncoder
-from .diffusion import DiffusionConfig, draw_labels, load_checkpoint, vectors_to_records
-from .records import load_records, save_records
+from .diffusion import DiffusionConfig, PreGraspDiffusion, draw_labels, load_checkpoint, vectors_to_records
+from .records import HumanPreGrasp, load_records
 from .train import TrainConfig, train_from_records
 
-__all__ = ["train_prior", "sample_prior", "eval_prior"]
+__all__ = ["train_prior", "sample_prior", "eval_prior", "SampleConfig", "HumanPrior", "load_prior", "sample_object",
+           "SampleJob"]
+
+
+class PriorCommandError(ValueError):
+    """Bad sample-prior settings (unknown keys)."""
 
 
 def _load(path) -> list:
@@ -29,62 +46,140 @@ def _load(path) -> list:
     return load_records(path)
 
 
-def _bps(cfg) -> BPSEncoder:
-    return BPSEncoder(n_points=int(cfg.bps.n_points), radius=float(cfg.bps.radius), seed=int(cfg.bps.seed))
+def _bps_encoder(bps: dict | None) -> BPSEncoder:
+    b = dict(bps or {})
+    return BPSEncoder(n_points=int(b.get("n_points", 1024)), radius=float(b.get("radius", 0.2)),
+                      seed=int(b.get("seed", 0)))
+
+
+def _asset(object_id: str, object_dir: str | None):
+    from synmandex_envs.objects.source import load_object
+
+    return load_object(object_id, object_dir)
 
 
 def train_prior(cfg) -> None:
     """Train SynManDex-Human on a corpus npz; writes the checkpoint."""
-    from synmandex_envs.objects import get_object
-
-    recs = _load(cfg.corpus)
-    enc = _bps(cfg)
-    codes = {oid: enc.encode(get_object(oid)) for oid in sorted({r.object_id for r in recs})}
-    dcfg = DiffusionConfig(bps_dim=enc.n_points, **dict(cfg.model))
-    tcfg = TrainConfig(**dict(cfg.train))
-    res = train_from_records(recs, codes, cfg.checkpoint, dcfg, tcfg, device=cfg.device, log=print)
+    c = plain(cfg)
+    recs = _load(c["corpus"])
+    enc = _bps_encoder(c.get("bps"))
+    codes = {oid: enc.encode(_asset(oid, c.get("object_dir"))) for oid in sorted({r.object_id for r in recs})}
+    dcfg = DiffusionConfig(bps_dim=enc.n_points, **dict(c.get("model") or {}))
+    tcfg = TrainConfig(**dict(c.get("train") or {}))
+    res = train_from_records(recs, codes, c["checkpoint"], dcfg, tcfg, device=c.get("device", "cpu"), log=print)
     print(f"trained on {len(recs)} records / {len(codes)} objects in {res.seconds:.0f}s; "
-          f"loss {res.losses[0]:.3f} -> {res.losses[-1]:.3f}; checkpoint {cfg.checkpoint}")
+          f"loss {res.losses[0]:.3f} -> {res.losses[-1]:.3f}; checkpoint {c['checkpoint']}")
 
 
-def sample_prior(cfg) -> None:
-    """Sample pre-grasps for objects from a checkpoint; writes a records npz."""
-    from synmandex_envs.objects import get_object, list_objects
+# ----------------------------------------------------------------------------------------- sampling
+@dataclass
+class SampleConfig:
+    """Sampling of one object: ``n`` pre-grasps, ``ddim_steps`` (0: full ancestral DDPM), and the
+    labels to condition on (None: drawn from the checkpoint's training mix)."""
 
-    model, extra = load_checkpoint(cfg.checkpoint, device=cfg.device)
-    enc = _bps(cfg)
-    ids = list(cfg.object_ids) if cfg.get("object_ids") else [r.object_id for r in list_objects(cfg.split)]
-    gen = torch.Generator(device=model.device).manual_seed(int(cfg.seed))
-    rng = np.random.default_rng(int(cfg.seed))
-    combos = extra.get("label_combos", [])
-    out = []
-    for oid in ids:
-        code = torch.as_tensor(enc.encode(get_object(oid)))
-        n = int(cfg.n)
-        # Unspecified side / type / role: drawn from the training mix, so every record has real labels.
-        lab = draw_labels(combos, n, rng, cfg.get("side"), cfg.get("grasp_type"), cfg.get("hand_role"))
-        if int(cfg.ddim_steps) > 0:
-            h = model.sample_ddim(code, torch.as_tensor(lab), n, steps=int(cfg.ddim_steps), generator=gen)
-        else:
-            h = model.sample(code, torch.as_tensor(lab), n, generator=gen)
-        out += vectors_to_records(h.cpu().numpy(), lab, object_id=oid)
-    save_records(cfg.out, out)
-    print(f"{len(out)} samples for {len(ids)} objects -> {cfg.out}")
+    n: int = 32
+    ddim_steps: int = 20
+    side: str | None = None
+    grasp_type: str | None = None
+    hand_role: str | None = None
+
+    @classmethod
+    def from_dict(cls, d: dict | None) -> "SampleConfig":
+        return cls(**known_fields(cls, d, PriorCommandError, "sample-prior keys"))
+
+
+@dataclass
+class HumanPrior:
+    """A loaded SynManDex-Human checkpoint with its BPS encoder (``label_combos``: the training
+    mix of [side, type, role, count] rows the unspecified labels are drawn from)."""
+
+    model: PreGraspDiffusion
+    encoder: BPSEncoder
+    label_combos: list = field(default_factory=list)
+
+
+def load_prior(checkpoint: str | Path, bps: dict | None = None, device: str | torch.device = "cpu") -> HumanPrior:
+    """Load ``checkpoint`` on ``device``; ``bps``: ``{n_points, radius, seed}`` of the encoder it was trained with."""
+    model, extra = load_checkpoint(checkpoint, device=device)
+    return HumanPrior(model, _bps_encoder(bps), list(extra.get("label_combos", [])))
+
+
+@functools.lru_cache(maxsize=2)
+def _cached_prior(checkpoint: str, bps_json: str, device: str) -> HumanPrior:
+    return load_prior(checkpoint, json.loads(bps_json), device)
+
+
+def sample_object(prior: HumanPrior, asset, cfg: SampleConfig, seed: int) -> list[HumanPreGrasp]:
+    """``cfg.n`` human pre-grasps (object frame, source ``diffusion``) for ``asset`` (an ObjectAsset).
+
+    ``seed`` seeds both the label draw and the diffusion noise, so an object's samples depend only
+    on (checkpoint, asset, cfg, seed); the command passes ``object_seed(seed, object_id)``."""
+    code = torch.as_tensor(prior.encoder.encode(asset))
+    gen = torch.Generator(device=prior.model.device).manual_seed(int(seed))
+    rng = np.random.default_rng(int(seed))
+    n = int(cfg.n)
+    # Unspecified side / type / role: drawn from the training mix, so every record has real labels.
+    lab = draw_labels(prior.label_combos, n, rng, cfg.side, cfg.grasp_type, cfg.hand_role)
+    if int(cfg.ddim_steps) > 0:
+        h = prior.model.sample_ddim(code, torch.as_tensor(lab), n, steps=int(cfg.ddim_steps), generator=gen)
+    else:
+        h = prior.model.sample(code, torch.as_tensor(lab), n, generator=gen)
+    return vectors_to_records(h.cpu().numpy(), lab, object_id=asset.object_id)
+
+
+@dataclass
+class SampleJob:
+    """sample-prior's per-object job (picklable): samples -> ``<out_dir>/<object_id>.npz``; returns the count."""
+
+    checkpoint: str
+    bps: dict
+    cfg: SampleConfig
+    out_dir: str
+    device: str = "cpu"
+
+    def __call__(self, ref: Any, seed: int) -> int:
+        from .records import save_records
+
+        prior = _cached_prior(self.checkpoint, json.dumps(self.bps, sort_keys=True), self.device)
+        records = sample_object(prior, ref.load(), self.cfg, seed)
+        save_records(Path(self.out_dir) / f"{ref.object_id}.npz", records)
+        return len(records)
+
+
+def sample_prior(cfg) -> dict:
+    """Sample pre-grasps for the selected objects from a checkpoint; one records npz per object in
+    ``out_dir`` plus ``summary.json`` (counts, objects skipped and why). Returns the summary."""
+    from synmandex_data.runner import FilesDone, ObjectSelection, RunConfig, run_objects, write_json
+
+    c = plain(cfg)
+    scfg = SampleConfig.from_dict({k: c.get(k) for k in SampleConfig.__dataclass_fields__ if k in c})
+    out = Path(c["out_dir"])
+    device = str(c.get("device", "cpu"))
+    _cached_prior(str(c["checkpoint"]), json.dumps(dict(c.get("bps") or {}), sort_keys=True), device)  # fail early
+    refs, skipped = ObjectSelection.from_config(c).resolve()
+    job = SampleJob(str(c["checkpoint"]), dict(c.get("bps") or {}), scfg, str(out), device)
+    report = run_objects(job, refs, RunConfig.from_config(c), is_done=FilesDone(str(out), (".npz",)),
+                         skipped=skipped, desc="sample-prior")
+    summary = {"samples": sum(report.results.values()), "objects": len(report.results), "run": report.to_dict()}
+    write_json(out / "summary.json", summary, indent=1)
+    print(f"{summary['samples']} samples for {summary['objects']} objects -> {out} "
+          f"({len(report.done_before)} done before, {len(report.skipped)} skipped)")
+    return summary
 
 
 def eval_prior(cfg) -> None:
     """Held-out comparison of the prior with the nearest-neighbour-from-corpus baseline (prints JSON)."""
-    from synmandex_envs.objects import get_object
-
     from .evaluate import evaluate_heldout
 
-    model, _ = load_checkpoint(cfg.checkpoint, device=cfg.device)
-    train = _load(cfg.corpus)
-    ref = _load(cfg.reference)
-    enc = _bps(cfg)
+    c = plain(cfg)
+    model, _ = load_checkpoint(c["checkpoint"], device=c.get("device", "cpu"))
+    train = _load(c["corpus"])
+    ref = _load(c["reference"])
+    enc = _bps_encoder(c.get("bps"))
+    object_dir = c.get("object_dir")
     ids = sorted({r.object_id for r in train} | {r.object_id for r in ref})
-    codes = {i: enc.encode(get_object(i)) for i in ids}
-    meshes = {i: get_object(i).mesh for i in sorted({r.object_id for r in ref})}
-    scores = evaluate_heldout(model, meshes, ref, train, codes, n=int(cfg.n), ddim_steps=int(cfg.ddim_steps) or None,
-                              seed=int(cfg.seed))
+    codes = {i: enc.encode(_asset(i, object_dir)) for i in ids}
+    meshes = {i: _asset(i, object_dir).mesh for i in sorted({r.object_id for r in ref})}
+    scores = evaluate_heldout(model, meshes, ref, train, codes, n=int(c["n"]), ddim_steps=int(c["ddim_steps"]) or None,
+                              seed=int(c["seed"]))
     print(json.dumps(scores, indent=1))

@@ -39,18 +39,19 @@ the contact-frame keypoints. Bimanual pairs share ``pair_id`` (>= 0, unique per 
 and one right hand; the left hand takes the site with the larger world y (the left arm stands at
 +y, see :mod:`synmandex_envs.robots.bimanual`).
 
-Command: ``python -m synmandex_data corpus [n_objects=20] [output_dir=...]`` (config
-``configs/data/corpus.yaml``) writes ``<output_dir>/<object_id>.npz`` (:func:`records.save_records`,
-atomic) plus ``<object_id>.json`` (per-object statistics, written last: it marks the object done,
-so reruns skip it), and ``summary.json``. Read the corpus back with :func:`load_corpus`.
+Command: ``python -m synmandex_data corpus [n_objects=20] [out_dir=...] [object_dir=PATH]`` (config
+``configs/data/corpus.yaml``; objects from the manifest or a mesh folder, run by
+:func:`synmandex_data.runner.run_objects`, each with its own seed ``object_seed(seed, object_id)``)
+writes ``<out_dir>/<object_id>.npz`` (:func:`records.save_records`, atomic) plus
+``<object_id>.json`` (per-object statistics, written last: it marks the object done, so reruns
+skip it), and ``summary.json`` (with the objects skipped and why under ``run``). Read the corpus
+back with :func:`load_corpus`.
 """
 from __future__ import annotations
 
+import functools
 import json
-import os
-import tempfile
 import time
-import zlib
 from collections import Counter
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -805,7 +806,10 @@ def _record(geom: ObjectGeometry, b: _Batch, c: int, res: dict, side: str, pair_
 
 
 def _object_seed(seed: int, object_id: str) -> int:
-    return int(np.random.SeedSequence([int(seed), zlib.crc32(object_id.encode())]).generate_state(1)[0])
+    # The generator's one per-object seed rule (synmandex_data.runner.object_seed).
+    from synmandex_data.runner import object_seed
+
+    return object_seed(seed, object_id)
 
 
 def synthesize_object_with_stats(asset: Any, cfg: Any | None = None, rng: np.random.Generator | int | None = None,
@@ -1031,29 +1035,6 @@ def load_corpus(directory: str | Path, object_ids: Sequence[str] | None = None) 
     return out
 
 
-def _atomic_json(path: Path, obj: Any) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".json.tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(obj, fh, indent=1, sort_keys=True)
-    os.replace(tmp, path)
-
-
-def _stratified(records: list, n: int | None) -> list:
-    """First ``n`` objects taken round-robin over classes (every class early in small subsets)."""
-    if n is None or n >= len(records):
-        return list(records)
-    by_cls: dict[str, list] = {}
-    for r in records:
-        by_cls.setdefault(r.class_name, []).append(r)
-    out, i = [], 0
-    while len(out) < n:
-        for lst in by_cls.values():
-            if i < len(lst) and len(out) < n:
-                out.append(lst[i])
-        i += 1
-    return out
-
-
 def summarize(directory: str | Path) -> dict:
     """Aggregate the per-object ``<id>.json`` statistics of a corpus directory."""
     directory = Path(directory)
@@ -1087,45 +1068,61 @@ def summarize(directory: str | Path) -> dict:
     }
 
 
-def run_corpus(cfg: Any) -> dict:
-    """Synthesize the corpus described by a ``configs/data/corpus.yaml`` config; returns the summary."""
-    from omegaconf import OmegaConf
-    from tqdm import tqdm
+@functools.lru_cache(maxsize=2)
+def _hand_model(device: str) -> HandModel:
+    return HandModel(device=device)
 
-    from synmandex_envs.objects import get_object, list_objects
 
-    c = OmegaConf.to_container(cfg, resolve=True) if not isinstance(cfg, dict) else dict(cfg)
-    synth = CorpusConfig.from_any(c.get("synth") or {})
-    out_dir = Path(c.get("output_dir", "outputs/corpus"))
-    out_dir.mkdir(parents=True, exist_ok=True)
-    split = c.get("split", "train")
-    if c.get("object_ids"):
-        objs = list(c["object_ids"])
-    else:
-        recs = list_objects(split)
-        objs = [r.object_id for r in _stratified(recs, c.get("n_objects"))]
-    seed = int(c.get("seed", 0))
-    model = HandModel(device=synth.device)
-    todo = [o for o in objs if c.get("overwrite") or not (out_dir / f"{o}.json").is_file()]
-    print(f"corpus: {len(objs)} objects ({split}), {len(objs) - len(todo)} already done, writing to {out_dir}",
-          flush=True)
-    for oid in tqdm(todo, desc="corpus", unit="obj"):
+@dataclass
+class CorpusJob:
+    """The corpus command's per-object job (picklable, see :func:`synmandex_data.runner.run_objects`):
+    synthesize one object's records with the runner's per-object seed, write ``<id>.npz`` (when any
+    record survives) and then ``<id>.json`` (statistics; marks the object finished)."""
+
+    synth: CorpusConfig
+    out_dir: str
+
+    def __call__(self, ref: Any, seed: int) -> int:
+        from synmandex_data.runner import write_json
+
         t0 = time.perf_counter()
-        asset = get_object(oid)
-        records, stats = synthesize_object_with_stats(asset, synth, seed, model)
+        asset = ref.load()
+        records, stats = synthesize_object_with_stats(asset, self.synth, np.random.default_rng(seed),
+                                                      _hand_model(self.synth.device))
         stats["seconds"] = round(time.perf_counter() - t0, 3)
+        out = Path(self.out_dir)
         if records:
-            save_records(out_dir / f"{oid}.npz", records)
-        _atomic_json(out_dir / f"{oid}.json", stats)  # written last: marks the object finished
-    summary = summarize(out_dir)
-    _atomic_json(out_dir / "summary.json", summary)
-    print(json.dumps(summary, indent=1), flush=True)
-    gal = c.get("gallery")
-    if gal and gal.get("enabled", True):
-        from synmandex_data.human_prior.gallery import write_gallery
+            save_records(out / f"{asset.object_id}.npz", records)
+        write_json(out / f"{asset.object_id}.json", stats, indent=1, sort_keys=True)  # last: marks it finished
+        return len(records)
 
+
+def run_corpus(cfg: Any) -> dict:
+    """Synthesize the corpus described by a ``configs/data/corpus.yaml`` config (a DictConfig or a
+    plain dict); returns the summary. Objects: manifest ``split`` / ``n_objects`` / ``object_ids`` or
+    a mesh folder ``object_dir`` (:class:`synmandex_data.runner.ObjectSelection`)."""
+    from synmandex_data.config import plain
+    from synmandex_data.runner import FilesDone, ObjectSelection, RunConfig, run_objects, write_json
+
+    c = plain(cfg)
+    synth = CorpusConfig.from_any(c.get("synth") or {})
+    out_dir = Path(c.get("out_dir", "outputs/corpus"))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    refs, skipped = ObjectSelection.from_config(c).resolve()
+    report = run_objects(CorpusJob(synth, str(out_dir)), refs, RunConfig.from_config(c), is_done=FilesDone(str(out_dir)),
+                         skipped=skipped, desc="corpus")
+    summary = summarize(out_dir)
+    summary["run"] = report.to_dict()
+    write_json(out_dir / "summary.json", summary, indent=1, sort_keys=True)
+    print(json.dumps({k: v for k, v in summary.items() if k != "run"}, indent=1), flush=True)
+    gal = c.get("gallery")
+    if gal and gal.get("enabled", True) and summary["records"]:
+        from synmandex_data.human_prior.gallery import write_gallery
+        from synmandex_envs.objects.source import load_object
+
+        object_dir = c.get("object_dir")
         path = write_gallery(out_dir, out_dir / gal.get("file", "gallery.png"), per_type=int(gal.get("per_type", 3)),
-                             seed=seed)
+                             seed=int(c.get("seed", 0)), mesh_of=lambda oid: load_object(oid, object_dir).mesh)
         print(f"gallery: {path}", flush=True)
     return summary
 

@@ -13,6 +13,8 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from synmandex_envs.runtime import atomic_write
+
 __all__ = [
     "SIDES",
     "GRASP_TYPES",
@@ -93,6 +95,20 @@ class HumanPreGrasp:
         self.keypoints = _arr(self.keypoints, (21, 3), "keypoints")
         self.scale = float(self.scale)
 
+    def to_dict(self) -> dict:
+        """JSON-safe dict (arrays as nested lists); :meth:`from_dict` rebuilds the record."""
+        d = {f: getattr(self, f) for f in _STR_FIELDS}
+        d.update({f: getattr(self, f).tolist() for f in _ARRAY_FIELDS})
+        d.update(scale=self.scale, pair_id=int(self.pair_id), meta=dict(self.meta))
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "HumanPreGrasp":
+        unknown = set(d) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise RecordError(f"unknown HumanPreGrasp keys {sorted(unknown)}")
+        return cls(**d)
+
 
 _ARRAY_FIELDS = ("approach_dir", "wrist_pos", "wrist_rot", "theta", "keypoints")
 _STR_FIELDS = ("object_id", "side", "grasp_type", "hand_role", "source")
@@ -103,7 +119,6 @@ def save_records(path: str | Path, records: Sequence[HumanPreGrasp]) -> Path:
     import json
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     if not records:
         raise RecordError("no records to save")
     data: dict[str, np.ndarray] = {}
@@ -114,10 +129,8 @@ def save_records(path: str | Path, records: Sequence[HumanPreGrasp]) -> Path:
     data["scale"] = np.array([r.scale for r in records], dtype=np.float32)
     data["pair_id"] = np.array([r.pair_id for r in records], dtype=np.int64)
     data["meta"] = np.array([json.dumps(r.meta, sort_keys=True) for r in records], dtype=str)
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(tmp, **data)
-    tmp.replace(path)  # atomic: a crash never leaves a half-written corpus file
-    return path
+    # atomic: a crash never leaves a half-written corpus file
+    return atomic_write(path, lambda fh: np.savez_compressed(fh, **data))
 
 
 def load_records(path: str | Path) -> list[HumanPreGrasp]:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from synmandex_data.cli import COMMANDS, load_config
-from synmandex_data.grasp.refine import Admission, RefineError, failure_reason, main, select_objects
+from synmandex_data.grasp.refine import Admission, RefineConfig, RefineError, failure_reason, main
 from synmandex_data.grasp.metrics import GraspMetrics
 from synmandex_data.records import FailureReason
 
@@ -20,10 +20,30 @@ def _cfg(tmp_path, *extra):
 def test_command_registered_and_subset_spread():
     import synmandex_data  # noqa: F401  (registers the commands)
 
+    from synmandex_data.config import plain
+    from synmandex_data.runner import ObjectSelection
+
     assert COMMANDS["refine"] == "synmandex_data.grasp.refine:main"
     cfg = load_config("refine", ["n_objects=4"])
-    ids = select_objects(cfg)
-    assert len(ids) == 4 and len({i.rsplit("_", 1)[0] for i in ids}) == 4  # spread over classes
+    refs, skipped = ObjectSelection.from_config(plain(cfg)).resolve()
+    ids = [r.object_id for r in refs]
+    assert len(ids) == 4 and len({i.rsplit("_", 1)[0] for i in ids}) == 4 and not skipped  # spread over classes
+
+
+def test_whole_yaml_converts_to_a_refine_config():
+    from synmandex_data.config import plain
+
+    c = plain(load_config("refine", ["hands=[xhand_left,xhand_right]", "stability.enabled=true", "table=false",
+                                     "energy.weights.contact=7.0", "optimizer.steps=12"]))
+    rcfg = RefineConfig.from_dict(c)
+    assert rcfg.hands == ["xhand_left", "xhand_right"] and rcfg.tag == "xhand_left+xhand_right_random_notable"
+    assert rcfg.weights.contact == 7.0 and rcfg.optimizer.steps == 12 and rcfg.stability is not None
+    assert rcfg.stability.timestep == pytest.approx(c["stability"]["timestep"])
+    assert RefineConfig.from_dict({**c, "stability": {"enabled": False}}).stability is None
+    with pytest.raises(RefineError, match="unknown refine keys"):
+        RefineConfig.from_dict({**c, "n_seed": 3})
+    with pytest.raises(RefineError, match="init must be"):
+        RefineConfig.from_dict({**c, "init": "human"})
 
 
 def test_failure_reason_order():
@@ -101,5 +121,7 @@ def test_floating_object_results_get_their_own_folder(tmp_path):
 
 
 def test_bad_worker_count_is_rejected(tmp_path):
-    with pytest.raises(RefineError, match="workers"):
+    from synmandex_data.runner import RunnerError
+
+    with pytest.raises(RunnerError, match="workers"):
         main(_cfg(tmp_path, "workers=0"))

@@ -42,13 +42,19 @@ def test_train_sample_eval_commands(tmp_path, capsys) -> None:
         "train": {"steps": 30, "batch_size": 16, "log_every": 10},
     }))
     assert ckpt.exists()
-    out = tmp_path / "samples.npz"
-    commands.sample_prior(OmegaConf.create({
-        "checkpoint": str(ckpt), "object_ids": ["can_000"], "split": "heldout", "out": str(out), "n": 5,
-        "ddim_steps": 4, "side": "left", "grasp_type": None, "hand_role": None, "seed": 0, "device": "cpu", "bps": bps,
-    }))
-    samples = load_records(out)
+    out = tmp_path / "samples"
+    sample_cfg = {"checkpoint": str(ckpt), "object_ids": ["can_000", "bottle_000", "no_such_000"], "split": "heldout",
+                  "out_dir": str(out), "n": 5, "ddim_steps": 4, "side": "left", "grasp_type": None, "hand_role": None,
+                  "seed": 0, "device": "cpu", "bps": bps}
+    summary = commands.sample_prior(OmegaConf.create(sample_cfg))
+    samples = load_records(out / "can_000.npz")
     assert len(samples) == 5 and all(s.side == "left" and s.object_id == "can_000" for s in samples)
+    assert summary["samples"] == 10 and "no_such_000" in summary["run"]["skipped"]  # unknown id: skipped, run goes on
+    # Per-object seeds: an object's samples do not depend on which other objects are sampled.
+    alone = commands.sample_prior(OmegaConf.create({**sample_cfg, "object_ids": ["can_000"], "out_dir": str(tmp_path / "one")}))
+    assert alone["samples"] == 5
+    np.testing.assert_allclose(np.stack([s.wrist_pos for s in load_records(tmp_path / "one" / "can_000.npz")]),
+                               np.stack([s.wrist_pos for s in samples]), atol=1e-6)
     capsys.readouterr()
     commands.eval_prior(OmegaConf.create({
         "checkpoint": str(ckpt), "corpus": str(corpus), "reference": str(corpus), "n": 6, "ddim_steps": 4,

@@ -15,7 +15,10 @@ from synmandex_data.human_prior.records import HumanPreGrasp
 objects = pytest.importorskip("synmandex_envs.objects")
 from synmandex_data.grasp.sdf import exact_signed_distance_np  # noqa: E402
 
-CFG = CorpusConfig(singles_per_type=3, candidates_per_type=24, pairs_per_role=2, candidates_per_role=12)
+# Bimanual pairs on the lying bottle are rare (most candidates touch the table): 40 candidates per
+# role gave >= 1 pair for each of seeds 0-5 (12 gave one for 1 seed of 4), so the fixture does not
+# hinge on a lucky draw.
+CFG = CorpusConfig(singles_per_type=3, candidates_per_type=24, pairs_per_role=2, candidates_per_role=40)
 
 
 def _sdf(asset, pts: np.ndarray) -> np.ndarray:
@@ -54,7 +57,9 @@ def test_pre_contact_frame_is_backed_off_and_opened(bottle) -> None:
     kc = contact_keypoints(recs)
     for r, k in zip(recs, kc):
         sc, sp = _sdf(asset, k), _sdf(asset, r.keypoints)
-        assert sp.min() > sc.min() + 0.01, r.grasp_type  # pre-contact is farther than contact
+        # Pre-contact is farther than contact. Not by the whole 3 cm back-off: a re-opened finger may
+        # swing toward the object (a bimanual pinch hand: contact 10.4 mm, pre-contact 16.2 mm).
+        assert sp.min() > sc.min() + 0.003, r.grasp_type
         assert sc.min() > 0.0  # the contact frame does not penetrate either
         np.testing.assert_allclose(np.array(r.meta["contact_wrist_pos"]) - r.wrist_pos, backoff * r.approach_dir,
                                    atol=2e-5)
@@ -160,7 +165,7 @@ def test_cli_config_and_resumable_run(tmp_path, capsys) -> None:
     import synmandex_data  # noqa: F401  (registers the commands)
 
     assert COMMANDS["corpus"] == "synmandex_data.human_prior.corpus:main"
-    cfg = load_config("corpus", [f"output_dir={tmp_path}", "object_ids=[can_000,ball_000]", "gallery.enabled=false",
+    cfg = load_config("corpus", [f"out_dir={tmp_path}", "object_ids=[can_000,ball_000]", "gallery.enabled=false",
                                  "synth.candidates_per_type=8", "synth.candidates_per_role=6",
                                  "synth.singles_per_type=2", "synth.pairs_per_role=1"])
     CorpusConfig.from_any(cfg.synth)  # every yaml key is a CorpusConfig field

@@ -2,7 +2,6 @@
 import json
 
 import numpy as np
-from omegaconf import OmegaConf
 
 from synmandex_data.cli import load_config
 from synmandex_data.human_prior.records import save_records
@@ -24,14 +23,14 @@ def test_retarget_command_writes_seed_json_refine_can_read(tmp_path, pregrasp):
     assert json.loads((tmp_path / "seeds" / "summary.json").read_text())["seeds"] == 3
     from synmandex_data.grasp.refine import load_seeds
 
-    seeds = load_seeds(OmegaConf.create({"seeds_dir": str(tmp_path / "seeds"), "n_seeds": 10}), "bottle_000")
+    seeds = load_seeds(tmp_path / "seeds", "bottle_000", 10)
     assert [s.side for s in seeds] == ["right", "right"]
     assert all(s.provenance.source == "human_prior" for s in seeds)
     arr = as_arrays(tmp_path / "seeds" / "bottle_000.json")
     lower, upper = load_builtin("xhand_right").joint_limits()
     assert arr["right"][2].shape == (2, 12) and np.all(arr["right"][2] >= lower - 1e-6)
     # Resumable: a second run skips both objects.
-    assert main(cfg)["skipped"] == 2
+    assert main(cfg)["done_before"] == 2
     # Bimanual layout: only the complete left + right pair, as one two-hand seed.
     cfg2 = load_config("retarget", [f"records={tmp_path / 'recs.npz'}", f"out_dir={tmp_path / 'bi'}",
                                     f"cache_dir={tmp_path / 'cache'}", "real_motion=false", "geort.steps=2",
@@ -40,5 +39,7 @@ def test_retarget_command_writes_seed_json_refine_can_read(tmp_path, pregrasp):
                                     "hands=[xhand_left,xhand_right]"])
     summary = main(cfg2)
     assert summary["seeds"] == 1 and summary["records"] == 2
-    seeds = load_seeds(OmegaConf.create({"seeds_dir": str(tmp_path / "bi"), "n_seeds": 10}), "bottle_000")
+    seeds = load_seeds(tmp_path / "bi", "bottle_000", 10)
     assert [s.side for s in seeds] == ["both"]
+    # mug_000 has no left + right pair: skipped with its reason, the run goes on.
+    assert "mug_000" in summary["run"]["skipped"] and "no pre-grasp records usable" in summary["run"]["skipped"]["mug_000"]
