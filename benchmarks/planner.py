@@ -160,9 +160,19 @@ def robot(seeds: int, slow_seeds: int, time_limit: float, device: str) -> None:
             traj = retime(r.path, 0.05, cfg.max_joint_vel, cfg.max_joint_acc) if r.solved else np.zeros((0, 6))
             rows.append((r, check.single_calls / max(1, check.calls), check.seconds, len(traj)))
         ok = [row for row in rows if row[0].solved]
-        print(f"UR5e right arm past a pillar, batch_edges={batch}, simplify={simplify}: solved {len(ok)}/{len(rows)}, median "
-              f"{med([o[0].plan_time_s for o in ok]):.3f} s (min {min(o[0].plan_time_s for o in ok):.3f}, max "
-              f"{max(o[0].plan_time_s for o in ok):.3f}), calls {med([o[0].n_validity_calls for o in ok]):.0f}, "
+        if not ok:
+            print(f"batch_edges={batch}, simplify={simplify}: nothing solved: {[row[0].reason for row in rows]}")
+            continue
+        if batch and simplify == "full":
+            first = rows[0][0]
+            again = plan_joint_path(start, goal, check.lower, check.upper, check,
+                                    PlannerConfig(seed=1, time_limit_s=time_limit))
+            same = again.path.shape == first.path.shape and np.allclose(again.path, first.path, rtol=0, atol=1e-12)
+            print(f"UR5e seed 1 (simplify=full) planned again in this process: same path {same}")
+        times = [o[0].plan_time_s for o in ok]
+        print(f"UR5e right arm past a pillar, batch_edges={batch}, simplify={simplify}: "
+              f"solved {len(ok)}/{len(rows)}, median {med(times):.3f} s (min {min(times):.3f}, max {max(times):.3f}), "
+              f"calls {med([o[0].n_validity_calls for o in ok]):.0f}, "
               f"states {med([o[0].n_states_checked for o in ok]):.0f}, one-state calls {med([o[1] for o in ok]):.0%}, "
               f"in checker {med([o[2] / o[0].plan_time_s for o in ok]):.0%}, waypoints "
               f"{med([len(o[0].path) for o in ok]):.0f}, 20 Hz steps {med([o[3] for o in ok]):.0f}; "
@@ -183,8 +193,8 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     for as_numpy in (False, True):
         rate, calls = callback_rate(as_numpy)
-        print(f"OMPL per-state Python callback ({'state -> (1, 6) array -> is_valid' if as_numpy else 'returns True'}): "
-              f"{rate:,.0f} calls/s ({calls} calls)")
+        what = "state -> (1, 6) array -> is_valid" if as_numpy else "returns True"
+        print(f"OMPL per-state Python callback ({what}): {rate:,.0f} calls/s ({calls} calls)")
     synthetic(args.seeds, args.time_limit)
     robot(args.seeds, args.slow_seeds, args.time_limit, args.device)
 
