@@ -145,7 +145,7 @@ def _write_lerobot(headers: list[ShardHeader], tmp: Path, repo_id: str, fps: int
         try:
             for h in headers:
                 for frames, meta in iter_shard_episodes(h.path):
-                    _add_episode(ds, frames, h.path)
+                    _add_episode(ds, frames)
                     rows.append({"episode_index": len(rows), "num_frames": frames.num_frames, "task": frames.task,
                                  "dataset_from_index": start, "dataset_to_index": start + frames.num_frames,
                                  **meta.to_dict()})
@@ -155,10 +155,8 @@ def _write_lerobot(headers: list[ShardHeader], tmp: Path, repo_id: str, fps: int
     return rows
 
 
-def _add_episode(ds, frames: EpisodeFrames, where: Path) -> None:
-    points = frames.points.astype(_POINTS_NP)
-    if not np.isfinite(points).all():
-        raise S.DatasetError(f"{where}: point coordinates overflow {S.POINTS_DTYPE} (|x| > 65504 m)")
+def _add_episode(ds, frames: EpisodeFrames) -> None:
+    points = frames.points.astype(_POINTS_NP, copy=False)
     for t in range(frames.num_frames):
         ds.add_frame({S.STATE: frames.state[t], S.ACTION: frames.action[t], S.POINTS: points[t],
                       S.SEGMENTS: frames.segments[t], S.PHASE: frames.phase[t:t + 1], "task": frames.task})

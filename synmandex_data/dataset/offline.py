@@ -23,17 +23,22 @@ def hub_offline(quiet: bool = True):
     import datasets.config as ds_config
     import datasets.utils.logging as ds_logging
     import huggingface_hub.constants as hub_constants
+    from huggingface_hub.utils import reset_sessions
 
     saved = (hub_constants.HF_HUB_OFFLINE, ds_config.HF_HUB_OFFLINE)
     bars = ds_logging.is_progress_bar_enabled()
     hub_constants.HF_HUB_OFFLINE = True
     ds_config.HF_HUB_OFFLINE = True
+    # huggingface_hub decides "offline" when it creates its (cached, per-thread) HTTP session: a
+    # session made earlier while online would still reach the Hub, so drop the cached ones.
+    reset_sessions()
     if quiet:
         ds_logging.disable_progress_bar()
     try:
         yield
     finally:
         hub_constants.HF_HUB_OFFLINE, ds_config.HF_HUB_OFFLINE = saved
+        reset_sessions()
         if quiet and bars:
             ds_logging.enable_progress_bar()
         for k, v in saved_env.items():

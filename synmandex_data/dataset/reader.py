@@ -6,6 +6,7 @@ LeRobot library; :func:`open_dataset` returns ``ledataset``'s own ``LeRobotDatas
 """
 from __future__ import annotations
 
+import contextlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +18,8 @@ from synmandex_data.dataset import schema as S
 from synmandex_data.dataset.offline import hub_offline, lerobot_dataset_class
 
 LEROBOT_CODEBASE_VERSION = "v3.0"
+SIDE_INFO_KEYS = ("repo_id", "fps", "num_points", "num_episodes", "num_frames", "tasks", "joint_names",
+                  "joint_limits", "segment_names", "phase_names")
 
 
 @dataclass(frozen=True)
@@ -81,6 +84,9 @@ def check_dataset(root: str | Path, num_points: int | None = None, fps: int | No
     version = side.get("schema_version")
     if version != S.SCHEMA_VERSION:
         raise S.DatasetError(f"{root}: schema version {version!r}, this code reads {S.SCHEMA_VERSION!r}")
+    missing = [k for k in SIDE_INFO_KEYS if k not in side]
+    if missing:
+        raise S.DatasetError(f"{root}: {S.INFO_FILE} misses keys {missing}")
     lr = _load_json(root / S.LEROBOT_INFO_FILE)
     if lr.get("codebase_version") != LEROBOT_CODEBASE_VERSION:
         raise S.DatasetError(f"{root}: LeRobot codebase_version {lr.get('codebase_version')!r}, "
@@ -130,23 +136,42 @@ def _check_counts(root: Path, side: dict[str, Any], lr: dict[str, Any]) -> None:
 
 
 def open_dataset(root: str | Path, repo_id: str | None = None, horizon: int = 16,
-                 episodes: list[int] | None = None, delta_timestamps: dict[str, list[float]] | None = None):
+                 episodes: list[int] | None = None, delta_timestamps: dict[str, list[float]] | None = None,
+                 cache_dir: str | Path | None = None):
     """The dataset in ``ledataset``'s real loader, yielding ``horizon``-step action chunks.
 
     Each item has ``action`` (horizon, 36) float32 (absolute targets, rad) and ``action_is_pad``
     (horizon,) bool (True past the episode end, where the last action is repeated),
     ``observation.state`` (36,) float32, ``observation.pointcloud`` (N, 3) float32 (world frame,
-    m; stored float16), ``observation.pointcloud_segment`` (N,) int64, ``phase`` 0-d int64,
+    m), ``observation.pointcloud_segment`` (N,) int64, ``phase`` 0-d int64,
     ``task`` str, plus LeRobot's index columns. ``delta_timestamps`` adds/overrides keys (seconds,
     multiples of 1/fps). ``repo_id`` defaults to the one recorded at build time. The schema is
     checked first (:func:`check_dataset`), so a broken folder raises :class:`DatasetError` instead
     of the library's fall-back to the Hugging Face Hub; loading never uses the network.
-    Loading converts the parquet files into an Arrow cache under ``$HF_HOME/datasets`` (first load)."""
+    Loading converts the parquet files into an Arrow cache (memory-mapped afterwards) under
+    ``cache_dir``, by default the ``datasets`` cache (``$HF_HOME/datasets``)."""
     info = check_dataset(root)
     dt = {**S.action_delta_timestamps(horizon, info.fps), **(delta_timestamps or {})}
     LeRobotDataset = lerobot_dataset_class()
-    with hub_offline():
+    with hub_offline(), _datasets_cache(cache_dir):
         try:
             return LeRobotDataset(repo_id or info.repo_id, root=Path(root), episodes=episodes, delta_timestamps=dt)
         except (OSError, ValueError, KeyError) as e:
             raise S.DatasetError(f"{root}: LeRobotDataset could not load it locally: {e}") from e
+
+
+@contextlib.contextmanager
+def _datasets_cache(cache_dir: str | Path | None):
+    """Point the ``datasets`` Arrow cache at ``cache_dir`` while the loader is built (the library
+    has no argument for it; ``datasets`` reads this module constant when it builds the cache)."""
+    if cache_dir is None:
+        yield
+        return
+    import datasets.config as ds_config
+
+    saved = ds_config.HF_DATASETS_CACHE
+    ds_config.HF_DATASETS_CACHE = Path(cache_dir)
+    try:
+        yield
+    finally:
+        ds_config.HF_DATASETS_CACHE = saved

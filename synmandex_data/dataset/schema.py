@@ -6,8 +6,10 @@ under ``meta/synmandex/``. Per frame:
 - ``observation.state``: float32 (36,), robot joint positions, rad, in the 36-D bimanual order
   (left arm 6, left hand 12, right arm 6, right hand 12).
 - ``action``: float32 (36,), absolute joint position targets, rad, same order.
-- ``observation.pointcloud``: (N, 3) world-frame points, metres; stored as float16 (half the disk
-  of float32; quantisation <= 0.5 mm for |x| < 2 m), handed out by the loader as float32.
+- ``observation.pointcloud``: (N, 3) float32 world-frame points, metres. (float16 would halve the
+  disk, but ledataset 0.4.4's per-episode quantile statistics build their histogram edges with
+  ``np.linspace`` in the data's dtype, which for float16 is not monotonic for some value ranges and
+  ``save_episode`` raises; so float32.)
 - ``observation.pointcloud_segment``: (N,) uint8 segment id per point
   (``synmandex_envs.observations.Segment``: TABLE=0, OBJECT=1, ROBOT=2), handed out as int64.
 - ``phase``: int64 (1,) :class:`Phase` id per frame (the loader hands it out as a 0-d tensor).
@@ -31,7 +33,7 @@ POINTS = "observation.pointcloud"
 SEGMENTS = "observation.pointcloud_segment"
 PHASE = "phase"
 
-POINTS_DTYPE = "float16"
+POINTS_DTYPE = "float32"
 SEGMENT_DTYPE = "uint8"
 
 # Side tables, relative to the dataset root.

@@ -1,7 +1,5 @@
-"""Synthetic admitted episodes for the dataset tests, and a guard that records network attempts."""
+"""Synthetic admitted episodes and rejected rows for the dataset tests."""
 from __future__ import annotations
-
-import socket
 
 import numpy as np
 import pytest
@@ -43,36 +41,13 @@ def rejected_row(object_id: str, seed_index: int, failure: str = "lift_failed") 
             "lift_height": 0.031, "ik_wrist_m": 0.002}
 
 
-class NetworkGuard:
-    """Replaces socket connects and DNS look-ups with a recorder that raises."""
-
-    def __init__(self):
-        self.attempts: list[str] = []
-
-    def refuse(self, what: str):
-        def _refuse(*args, **kwargs):
-            self.attempts.append(f"{what}{args[1:2] if what == 'connect' else args[:1]}")
-            raise OSError(f"network access attempted in a test: {what}")
-        return _refuse
-
-
-@pytest.fixture
-def network_guard(monkeypatch) -> NetworkGuard:
-    guard = NetworkGuard()
-    monkeypatch.setattr(socket.socket, "connect", guard.refuse("connect"))
-    monkeypatch.setattr(socket.socket, "connect_ex", guard.refuse("connect"))
-    monkeypatch.setattr(socket, "getaddrinfo", guard.refuse("getaddrinfo"))
-    monkeypatch.setattr(socket, "create_connection", guard.refuse("create_connection"))
-    return guard
-
-
-@pytest.fixture
+@pytest.fixture(scope="session")
 def make_episode():
     """``make_episode(object_id, seed_index, num_frames, num_points=64, hands="right")``."""
     return synthetic_episode
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def make_rejected():
     """``make_rejected(object_id, seed_index, failure="lift_failed")``."""
     return rejected_row
