@@ -5,7 +5,7 @@ SynManDex order (left arm 6, left hand 12, right arm 6, right hand 12), radians.
 follow UltraDexGrasp's protocol on the same robot (20 Hz control: grasp 32 steps, squeeze 12, lift 32
 steps to +0.15 m); the approach comes from the motion planner, retimed by its trapezoidal time law.
 
-Per phase (``Phase`` ids are stored per frame in the dataset):
+Per phase (``synmandex_data.dataset.Phase`` ids, stored per frame in the dataset):
 
 - ``approach``: the planned, collision-checked arm path from the home pose to the pre-grasp
   configuration (hand ``pregrasp_offset`` m back along its approach direction, fingers open);
@@ -18,25 +18,15 @@ Per phase (``Phase`` ids are stored per frame in the dataset):
 """
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from synmandex_data.dataset.schema import Phase  # the per-frame phase ids stored in the dataset
+
 
 class PhaseError(ValueError):
     """Bad phase configuration or inconsistent plan inputs."""
-
-
-class Phase(enum.IntEnum):
-    """Per-frame phase ids (also the dataset's ``phase`` feature)."""
-
-    approach = 0
-    pregrasp = 1
-    close = 2
-    squeeze = 3
-    lift = 4
-    hold = 5
 
 
 @dataclass
@@ -135,16 +125,16 @@ def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndar
         closed[hand] = squeeze_target(grasp[hand], open_hands[side], cfg.squeeze_delta, limits[hand, 0], limits[hand, 1])
         lifted[hand] = closed[hand]
     segments = [
-        (Phase.approach, approach),
-        (Phase.pregrasp, linear(pregrasp, pre_close, cfg.pregrasp_steps)),
-        (Phase.close, linear(pre_close, grasp, cfg.close_steps)),
-        (Phase.squeeze, linear(grasp, closed, cfg.squeeze_steps)),
-        (Phase.lift, linear(closed, lifted, cfg.lift_steps)),
-        (Phase.hold, lifted[None].repeat(cfg.hold_steps, 0)),
+        (Phase.APPROACH, approach),
+        (Phase.PREGRASP, linear(pregrasp, pre_close, cfg.pregrasp_steps)),
+        (Phase.CLOSE, linear(pre_close, grasp, cfg.close_steps)),
+        (Phase.SQUEEZE, linear(grasp, closed, cfg.squeeze_steps)),
+        (Phase.LIFT, linear(closed, lifted, cfg.lift_steps)),
+        (Phase.HOLD, lifted[None].repeat(cfg.hold_steps, 0)),
     ]
     actions, phase, boundaries, t = [], [], {}, 0
     for ph, rows in segments:
-        boundaries[ph.name] = t
+        boundaries[ph.name.lower()] = t
         actions.append(rows)
         phase.append(np.full(len(rows), int(ph)))
         t += len(rows)

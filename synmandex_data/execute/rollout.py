@@ -26,7 +26,9 @@ import numpy as np
 
 from synmandex_data.records import FailureReason
 
-from .phases import ArmHandPlan, Phase
+from synmandex_data.dataset.schema import Phase
+
+from .phases import ArmHandPlan
 
 
 class RolloutError(RuntimeError):
@@ -82,13 +84,13 @@ def classify(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig) -> tupl
 
     ``track[0]`` is the start pose; ``track[t + 1]`` the pose after step ``t``."""
     start = track[0]
-    before_close = np.nonzero(phase < Phase.close)[0]
+    before_close = np.nonzero(phase < Phase.CLOSE)[0]
     for t in before_close:
         pose = track[t + 1]
         if (np.linalg.norm(pose[:3] - start[:3]) > cfg.disturb_translation
                 or rotation_angle(start[3:], pose[3:]) > cfg.disturb_rotation):
             return FailureReason.disturbed_before_grasp, 0.0
-    lift_steps = np.nonzero(phase >= Phase.lift)[0]
+    lift_steps = np.nonzero(phase >= Phase.LIFT)[0]
     rise = track[lift_steps + 1, 2] - start[2]
     max_lift = float(rise.max()) if len(rise) else 0.0
     if max_lift > cfg.lift_threshold:

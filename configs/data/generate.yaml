@@ -1,0 +1,36 @@
+# python -m synmandex_data generate [key=value ...]
+# Object -> seeds -> refined grasps -> IK + planned approach + close/squeeze/lift rollouts in
+# SynManDex-Lift-v0 -> LeRobot v3 dataset at <out_dir>/dataset (paper Sec. 3.2-3.3, Eq. 6-8, Alg. 1).
+# Resumable: one shard per finished object in <out_dir>/shards; the dataset is rebuilt from all shards.
+defaults:
+  - refine@refine
+  - retarget@retarget
+  - _self_
+
+objects: {split: train, n_objects: 3, object_ids: null, object_dir: null}   # object_dir: a mesh folder (one object per sub-folder / file)
+source: random            # human_prior | random (Optimization-only) | retarget_only (seeds not refined)
+hands: [xhand_right]      # one hand (unimanual, the other arm stays home) or [xhand_left, xhand_right]
+n_seeds: 48               # candidates per object (the paper's budget is 240)
+prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
+execute:
+  object_xy: [0.0, 0.0]   # where the object rests on the table (world, m)
+  yaws: [0.0, 1.5708, 3.1416, -1.5708]   # table yaws tried per grasp until IK finds a valid solution
+  max_rollouts: 12        # statically admitted grasps executed per object, best G1 first (null: all)
+  num_points: 2048        # synthetic point cloud per frame
+  record: true
+  object_points: 512      # object surface points for the arm-object collision checks
+  dt: 0.05                # s, control period (the env's 20 Hz)
+  ik: {variant: full, num_seeds: 240}
+  planner: {planner: RRTConnect, time_limit_s: 2.0, max_joint_vel: 1.0, max_joint_acc: 2.0, seed: 1}
+  phases: {pregrasp_offset: 0.06, pregrasp_steps: 16, close_steps: 32, squeeze_steps: 12, squeeze_delta: 0.2,
+           lift_steps: 32, lift_height: 0.15, hold_steps: 16}
+  admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
+out_dir: outputs/generate
+repo_id: synmandex/generated
+strips: 3                 # PNG frame strips of the first admitted episodes
+seed: 0
+workers: 1                # objects run at once in separate processes (2 uses both cores here)
+executor: local           # local | ray
+threads: 1
+overwrite: false
+device: cpu
