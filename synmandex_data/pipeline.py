@@ -242,6 +242,8 @@ def run_generate(c: dict) -> dict:
     job = _job(c)
     refs, skipped = ObjectSelection.from_config(c["objects"]).resolve()
     rcfg = RunConfig.from_config(c)
+    if rcfg.executor == "ray":
+        import synmandex_data.ray_executor  # noqa: F401  (registers executor=ray)
     t0 = time.perf_counter()
     report = run_objects(job, refs, rcfg, is_done=FilesDone(str(out / "shards"), (".npz",)), skipped=skipped,
                          desc=f"generate {job.source} {'+'.join(job.hands)}")

@@ -1,0 +1,31 @@
+"""Eq. 8 admission and the typed rollout rejections on object tracks."""
+import numpy as np
+
+from synmandex_data.dataset.schema import Phase
+from synmandex_data.execute.rollout import AdmissionConfig, classify
+from synmandex_data.records import FailureReason
+
+PHASES = np.array([Phase.APPROACH] * 5 + [Phase.CLOSE] * 5 + [Phase.LIFT] * 10 + [Phase.HOLD] * 5)
+
+
+def _track(z_lift: np.ndarray, pre_shift: float = 0.0) -> np.ndarray:
+    t = np.zeros((len(PHASES) + 1, 7))
+    t[:, 3] = 1.0
+    t[:, 2] = 0.05
+    t[1:6, 0] = pre_shift
+    t[11:, 2] += z_lift
+    return t
+
+
+def test_admitted_only_above_the_threshold():
+    fail, lift = classify(_track(np.linspace(0, 0.14, 15)), PHASES, AdmissionConfig())
+    assert fail is None and abs(lift - 0.14) < 1e-9
+    fail, lift = classify(_track(np.linspace(0, 0.099, 15)), PHASES, AdmissionConfig())
+    assert fail == FailureReason.slip and abs(lift - 0.099) < 1e-9
+
+
+def test_slip_lift_failed_and_disturbed():
+    assert classify(_track(np.r_[np.linspace(0, 0.06, 8), np.zeros(7)]), PHASES, AdmissionConfig())[0] == FailureReason.slip
+    assert classify(_track(np.full(15, 0.005)), PHASES, AdmissionConfig())[0] == FailureReason.lift_failed
+    assert classify(_track(np.linspace(0, 0.14, 15), pre_shift=0.02), PHASES,
+                    AdmissionConfig())[0] == FailureReason.disturbed_before_grasp
