@@ -1,0 +1,145 @@
+"""Policy configs, registered by name (LeRobot's pattern: ``policy=pointnet`` picks a config class).
+
+Every variant is the same :class:`~synmandex_policy.model.ChunkPolicy` with a different config:
+
+- ``pointnet``   scene + robot points, action-query readout (the full policy of Tables 5 / 11)
+- ``scene_only`` robot points removed by segment id before encoding, action-query readout
+- ``pooled``     scene + robot points, max-pooled global feature + MLP (no queries)
+
+Configs are plain dataclasses of plain types, so they round-trip through a checkpoint loaded with
+``torch.load(weights_only=True)`` (:meth:`PolicyConfig.to_dict` / :func:`config_from_dict`).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+from synmandex_policy.pointnet2 import FPS_BACKENDS, SetAbstractionConfig
+
+POLICY_CONFIGS: dict[str, type["PolicyConfig"]] = {}
+"""registry: policy name -> config class"""
+
+READOUTS = ("queries", "pooled")
+
+
+class PolicyConfigError(ValueError):
+    """A policy config (or a config read from a checkpoint) that cannot be built."""
+
+
+def register_policy(name: str):
+    """Class decorator: register a :class:`PolicyConfig` subclass under ``name``."""
+
+    def wrap(cls: type[PolicyConfig]) -> type[PolicyConfig]:
+        if name in POLICY_CONFIGS and POLICY_CONFIGS[name] is not cls:
+            raise PolicyConfigError(f"policy name {name!r} is already registered to {POLICY_CONFIGS[name].__name__}")
+        cls.type = name
+        POLICY_CONFIGS[name] = cls
+        return cls
+
+    return wrap
+
+
+def default_levels() -> list[SetAbstractionConfig]:
+    """Two set-abstraction levels for 2048 input points (radii in metres: the encoder sees metric points)."""
+    return [SetAbstractionConfig(npoint=256, radius=0.06, nsample=16, mlp=[32, 32, 64]),
+            SetAbstractionConfig(npoint=64, radius=0.15, nsample=16, mlp=[64, 64, 128])]
+
+
+@dataclass
+class PolicyConfig:
+    """Hyperparameters of a chunk policy (units: rad for actions/state, m for points and radii)."""
+
+    type = "base"
+    horizon: int = 16
+    """action chunk length H (paper Table 14)"""
+    action_dim: int = 36
+    state_dim: int = 36
+    num_points: int = 2048
+    """points the encoder consumes per observation (after robot-point removal, resampled to this count)"""
+    use_robot_points: bool = True
+    readout: str = "queries"
+    use_state: bool = False
+    """append the normalized 36-D joint state as one extra point-side token (off: the paper conditions on P_t only)"""
+    d_model: int = 128
+    levels: list[SetAbstractionConfig] = field(default_factory=default_levels)
+    fps_backend: str = "auto"
+    readout_layers: int = 2
+    num_heads: int = 4
+    pooled_hidden: int = 512
+    min_scale: float = 0.01
+    """floor of the predicted scale, in normalized action units (std of the training actions)"""
+    action_std_floor: float = 0.05
+    """rad: joints that barely move in the data are normalized by at least this std"""
+
+    def __post_init__(self):
+        self.levels = [lv if isinstance(lv, SetAbstractionConfig) else SetAbstractionConfig(**lv) for lv in self.levels]
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise :class:`PolicyConfigError` naming the first bad field."""
+        if self.readout not in READOUTS:
+            raise PolicyConfigError(f"policy {self.type}: readout must be one of {READOUTS}, got {self.readout!r}")
+        if self.fps_backend not in FPS_BACKENDS:
+            raise PolicyConfigError(f"policy {self.type}: fps_backend must be one of {FPS_BACKENDS}, got {self.fps_backend!r}")
+        for name in ("horizon", "action_dim", "state_dim", "num_points", "d_model", "readout_layers", "num_heads"):
+            if int(getattr(self, name)) < 1:
+                raise PolicyConfigError(f"policy {self.type}: {name} must be >= 1, got {getattr(self, name)}")
+        if self.d_model % self.num_heads:
+            raise PolicyConfigError(f"policy {self.type}: d_model {self.d_model} not divisible by num_heads {self.num_heads}")
+        if self.min_scale <= 0 or self.action_std_floor <= 0:
+            raise PolicyConfigError(f"policy {self.type}: min_scale and action_std_floor must be > 0")
+        if not self.levels:
+            raise PolicyConfigError(f"policy {self.type}: needs at least one set-abstraction level")
+        if self.levels[0].npoint > self.num_points:
+            raise PolicyConfigError(f"policy {self.type}: first level samples {self.levels[0].npoint} centres from "
+                                    f"{self.num_points} points")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-type dict (with ``type``), safe for ``torch.save`` / ``weights_only=True`` loads."""
+        out = dataclasses.asdict(self)
+        out["type"] = self.type
+        return out
+
+
+@register_policy("pointnet")
+@dataclass
+class PointNetPolicyConfig(PolicyConfig):
+    """Full policy: scene + robot points, PointNet++ tokens read by H action queries."""
+
+
+@register_policy("scene_only")
+@dataclass
+class SceneOnlyPolicyConfig(PolicyConfig):
+    """Ablation: robot points (segment ROBOT) removed before encoding."""
+
+    use_robot_points: bool = False
+
+
+@register_policy("pooled")
+@dataclass
+class PooledPolicyConfig(PolicyConfig):
+    """Ablation: max-pooled global point feature + MLP, no action queries."""
+
+    readout: str = "pooled"
+
+
+def make_config(name: str, **overrides: Any) -> PolicyConfig:
+    """The registered config ``name`` with field ``overrides`` (unknown fields raise, naming them)."""
+    if name not in POLICY_CONFIGS:
+        raise PolicyConfigError(f"unknown policy {name!r}; registered: {sorted(POLICY_CONFIGS)}")
+    cls = POLICY_CONFIGS[name]
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise PolicyConfigError(f"policy {name!r} has no field(s) {unknown}; fields: {sorted(known)}")
+    return cls(**overrides)
+
+
+def config_from_dict(data: dict[str, Any]) -> PolicyConfig:
+    """Inverse of :meth:`PolicyConfig.to_dict`."""
+    data = dict(data)
+    name = data.pop("type", None)
+    if name is None:
+        raise PolicyConfigError("policy config has no 'type' field")
+    return make_config(name, **data)

@@ -1,0 +1,176 @@
+"""The policy's side of the dataset contract: checks, loading with action chunks, statistics, batches.
+
+A SynManDex dataset is a LeRobot v3 dataset (read with ``ledataset``) plus a side file
+``<root>/meta/synmandex/info.json`` (``schema_version`` ``synmandex-dataset/1``, ``fps``,
+``num_points``, ``joint_names`` (36), ``joint_limits`` (36, 2) rad). Frame features used here:
+``observation.state`` (36,) rad, ``action`` (36,) absolute joint targets (rad),
+``observation.pointcloud`` (N, 3) world-frame points (m, possibly float16), ``observation.pointcloud_segment``
+(N,) segment ids. Chunks of ``H`` actions come from ``delta_timestamps`` with ``action_is_pad``.
+"""
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from synmandex_policy.model import ACTION_KEY, PAD_KEY, POINTS_KEY, SEGMENT_KEY, STATE_KEY
+
+SCHEMA_VERSION = "synmandex-dataset/1"
+INFO_RELPATH = Path("meta") / "synmandex" / "info.json"
+BATCH_KEYS = (STATE_KEY, ACTION_KEY, PAD_KEY, POINTS_KEY, SEGMENT_KEY)
+
+
+class DatasetMismatchError(ValueError):
+    """A dataset (or a dataset/checkpoint pair) that does not fit the expected schema; names the field."""
+
+
+@dataclass
+class DatasetInfo:
+    """The SynManDex side info of a dataset (units: Hz, rad)."""
+
+    schema_version: str
+    fps: float
+    num_points: int
+    joint_names: list[str]
+    joint_limits: np.ndarray
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain types only (stored inside checkpoints)."""
+        return {"schema_version": self.schema_version, "fps": float(self.fps), "num_points": int(self.num_points),
+                "joint_names": list(self.joint_names), "joint_limits": np.asarray(self.joint_limits).tolist()}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "info") -> "DatasetInfo":
+        """Validate and build; raises :class:`DatasetMismatchError` naming the bad field and ``source``."""
+        missing = [k for k in ("schema_version", "fps", "num_points", "joint_names", "joint_limits") if k not in data]
+        if missing:
+            raise DatasetMismatchError(f"{source}: missing field(s) {missing}")
+        if data["schema_version"] != SCHEMA_VERSION:
+            raise DatasetMismatchError(f"{source}: schema_version {data['schema_version']!r}, expected {SCHEMA_VERSION!r}")
+        names = list(data["joint_names"])
+        limits = np.asarray(data["joint_limits"], dtype=np.float64)
+        if limits.shape != (len(names), 2):
+            raise DatasetMismatchError(f"{source}: joint_limits shape {limits.shape} does not match "
+                                       f"{len(names)} joint_names (expected ({len(names)}, 2))")
+        if not np.all(limits[:, 0] < limits[:, 1]):
+            raise DatasetMismatchError(f"{source}: joint_limits need lower < upper (joints "
+                                       f"{[names[i] for i in np.nonzero(limits[:, 0] >= limits[:, 1])[0]]})")
+        if float(data["fps"]) <= 0 or int(data["num_points"]) <= 0:
+            raise DatasetMismatchError(f"{source}: fps {data['fps']} and num_points {data['num_points']} must be > 0")
+        extra = {k: v for k, v in data.items() if k not in ("schema_version", "fps", "num_points", "joint_names",
+                                                            "joint_limits")}
+        return cls(data["schema_version"], float(data["fps"]), int(data["num_points"]), names, limits, extra)
+
+
+def read_dataset_info(root: str | Path) -> DatasetInfo:
+    """Read and validate ``<root>/meta/synmandex/info.json``.
+
+    (Kept small so it can defer to ``synmandex_data.dataset.check_dataset`` once that exists.)
+    """
+    path = Path(root) / INFO_RELPATH
+    if not path.is_file():
+        raise DatasetMismatchError(f"{root}: not a SynManDex dataset (no {INFO_RELPATH})")
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise DatasetMismatchError(f"{path}: not valid JSON ({err})") from err
+    return DatasetInfo.from_dict(data, source=str(path))
+
+
+def check_compatible(expected: DatasetInfo, found: DatasetInfo, what: str = "dataset") -> None:
+    """Raise :class:`DatasetMismatchError` when ``found`` cannot be used where ``expected`` was trained."""
+    if found.schema_version != expected.schema_version:
+        raise DatasetMismatchError(f"{what}: schema_version {found.schema_version!r} != {expected.schema_version!r}")
+    if list(found.joint_names) != list(expected.joint_names):
+        diff = [(i, a, b) for i, (a, b) in enumerate(zip(expected.joint_names, found.joint_names)) if a != b]
+        raise DatasetMismatchError(f"{what}: joint_names differ ({len(found.joint_names)} vs "
+                                   f"{len(expected.joint_names)}; first differences {diff[:3]})")
+    if found.num_points != expected.num_points:
+        raise DatasetMismatchError(f"{what}: num_points {found.num_points} != {expected.num_points}")
+    if abs(found.fps - expected.fps) > 1e-6:
+        raise DatasetMismatchError(f"{what}: fps {found.fps} != {expected.fps}")
+
+
+def expected_features(info: DatasetInfo) -> dict[str, tuple[int, ...]]:
+    """Shapes the policy needs from the LeRobot features."""
+    d, n = len(info.joint_names), info.num_points
+    return {STATE_KEY: (d,), ACTION_KEY: (d,), POINTS_KEY: (n, 3), SEGMENT_KEY: (n,)}
+
+
+def check_features(features: dict[str, Any], info: DatasetInfo, source: str) -> None:
+    """Raise naming the first missing or wrong-shaped feature of a LeRobot ``meta.features`` dict."""
+    for key, shape in expected_features(info).items():
+        if key not in features:
+            raise DatasetMismatchError(f"{source}: feature {key!r} missing (have {sorted(features)})")
+        got = tuple(features[key]["shape"])
+        if got != shape:
+            raise DatasetMismatchError(f"{source}: feature {key!r} has shape {got}, expected {shape}")
+
+
+def resolve_root(root: str | Path | None, repo_id: str | None) -> Path:
+    """A local dataset folder from ``root`` or from ``repo_id`` under the LeRobot cache (no download)."""
+    if root:
+        return Path(root).expanduser()
+    if repo_id:
+        from ledataset.utils.constants import HF_LEROBOT_HOME
+
+        return Path(HF_LEROBOT_HOME) / repo_id
+    raise DatasetMismatchError("no dataset: give dataset.root or dataset.repo_id")
+
+
+def open_dataset(root: str | Path, horizon: int, repo_id: str | None = None, episodes: list[int] | None = None):
+    """``(LeRobotDataset, DatasetInfo)`` with ``H = horizon`` action chunks, checked against the schema."""
+    os.environ.setdefault("HF_HUB_OFFLINE", "1")  # a failed local load must not fall back to the Hub
+    from ledataset.datasets.lerobot_dataset import LeRobotDataset
+
+    root = Path(root)
+    info = read_dataset_info(root)
+    ds = LeRobotDataset(repo_id or f"local/{root.name}", root=root, episodes=episodes,
+                        delta_timestamps={ACTION_KEY: [k / info.fps for k in range(horizon)]})
+    check_features(ds.meta.features, info, str(root))
+    if abs(float(ds.meta.fps) - info.fps) > 1e-6:
+        raise DatasetMismatchError(f"{root}: LeRobot fps {ds.meta.fps} != synmandex info fps {info.fps}")
+    return ds, info
+
+
+def _column(table, name: str) -> np.ndarray:
+    col = table.column(name).combine_chunks()
+    if hasattr(col, "storage") or "extension" in str(col.type):  # datasets' Array2D extension arrays
+        return np.asarray(col.to_numpy(zero_copy_only=False))
+    depth, arr = 0, col
+    shape = []
+    while str(arr.type).startswith(("fixed_size_list", "list")):
+        shape.append(arr.type.list_size if hasattr(arr.type, "list_size") else -1)
+        arr = arr.flatten()
+        depth += 1
+    return np.asarray(arr).reshape(len(col), *shape) if depth else np.asarray(arr)
+
+
+def stats_arrays(ds, max_point_frames: int = 256, seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All training states and actions ``(F, 36)`` and the clouds ``(F', N, 3)`` of up to ``max_point_frames``
+    frames drawn evenly (seeded) from the dataset's frames, read column-wise from its Arrow table."""
+    table = ds.hf_dataset.with_format("arrow")
+    cols = table.select_columns([STATE_KEY, ACTION_KEY])[:]
+    states, actions = _column(cols, STATE_KEY), _column(cols, ACTION_KEY)
+    n = len(table)
+    rng = np.random.default_rng(seed)
+    pick = np.sort(rng.choice(n, size=min(n, max_point_frames), replace=False))
+    clouds = _column(table.select_columns([POINTS_KEY])[pick.tolist()], POINTS_KEY).astype(np.float32)
+    return states.astype(np.float32), actions.astype(np.float32), clouds
+
+
+def collate(samples: list[dict]) -> dict[str, torch.Tensor]:
+    """Stack the policy's keys of LeRobot samples (points cast to float32, segment ids to int64)."""
+    out = {}
+    for key in BATCH_KEYS:
+        if key in samples[0]:
+            out[key] = torch.stack([torch.as_tensor(s[key]) for s in samples])
+    out[POINTS_KEY] = out[POINTS_KEY].float()
+    out[SEGMENT_KEY] = out[SEGMENT_KEY].long()
+    return out

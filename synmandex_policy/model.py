@@ -1,0 +1,123 @@
+"""The chunk policy: processor -> PointNet++ tokens -> readout -> truncated-normal head (paper Eq. 9-11).
+
+``p(a_{t:t+H-1} | P_t) = prod_tau TN(a_{t+tau}; mu, sigma, a_min, a_max)`` with ``a_min``/``a_max`` the
+36 joint limits. Inputs (a batch dict, dataset keys): ``observation.pointcloud (B, N, 3)`` world-frame
+points (m), ``observation.pointcloud_segment (B, N)`` ids, ``observation.state (B, 36)`` rad (used only
+with ``use_state``). Outputs: normalized ``loc``/``scale`` of ``(B, H, 36)``; :meth:`ChunkPolicy.predict_chunk`
+returns absolute joint targets (rad) inside the limits.
+"""
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from synmandex_policy.config import PolicyConfig
+from synmandex_policy.distributions import chunk_nll, truncnorm_mean, truncnorm_mode, truncnorm_sample
+from synmandex_policy.pointnet2 import PointNet2Encoder
+from synmandex_policy.processor import NUM_SEGMENTS, NormalizationStats, Normalizer, select_points
+from synmandex_policy.readout import ActionQueryReadout, PooledReadout
+
+POINTS_KEY = "observation.pointcloud"
+SEGMENT_KEY = "observation.pointcloud_segment"
+STATE_KEY = "observation.state"
+ACTION_KEY = "action"
+PAD_KEY = "action_is_pad"
+
+
+class ChunkPolicy(nn.Module):
+    """A registered policy variant (see :mod:`synmandex_policy.config`) with its normalizer inside."""
+
+    def __init__(self, config: PolicyConfig, stats: NormalizationStats | None = None):
+        super().__init__()
+        self.config = config
+        self.normalizer = Normalizer(config.action_dim, config.state_dim)
+        if stats is not None:
+            self.normalizer.fit(stats)
+        # per-point input features: segment one-hot (the robot / object / table label of each point)
+        self.encoder = PointNet2Encoder(config.levels, in_channels=NUM_SEGMENTS, fps_backend=config.fps_backend)
+        d = config.d_model
+        self.token_proj = nn.Linear(self.encoder.out_channels, d)
+        self.pos_embed = nn.Sequential(nn.Linear(3, d), nn.GELU(), nn.Linear(d, d))
+        self.state_proj = nn.Linear(config.state_dim, d) if config.use_state else None
+        if config.readout == "queries":
+            self.readout = ActionQueryReadout(d, config.horizon, config.readout_layers, config.num_heads)
+        else:
+            self.readout = PooledReadout(d, config.horizon, config.pooled_hidden)
+        self.head = nn.Linear(d, 2 * config.action_dim)
+        nn.init.zeros_(self.head.weight)  # start at the mean action with unit normalized scale
+        nn.init.zeros_(self.head.bias)
+
+    # ------------------------------------------------------------------------------------------ #
+    def check_inputs(self, batch: dict) -> None:
+        """Raise ``ValueError`` naming the key whose shape does not fit the config."""
+        pts, seg = batch.get(POINTS_KEY), batch.get(SEGMENT_KEY)
+        if pts is None or seg is None:
+            raise ValueError(f"policy input needs {POINTS_KEY!r} and {SEGMENT_KEY!r}; got keys {sorted(batch)}")
+        if pts.ndim != 3 or pts.shape[-1] != 3:
+            raise ValueError(f"{POINTS_KEY} must be (B, N, 3), got {tuple(pts.shape)}")
+        if seg.shape != pts.shape[:2]:
+            raise ValueError(f"{SEGMENT_KEY} must be (B, N) = {tuple(pts.shape[:2])}, got {tuple(seg.shape)}")
+        if self.config.use_state:
+            q = batch.get(STATE_KEY)
+            if q is None or q.shape[-1] != self.config.state_dim:
+                raise ValueError(f"{STATE_KEY} must be (B, {self.config.state_dim}), got "
+                                 f"{None if q is None else tuple(q.shape)}")
+
+    def forward(self, batch: dict) -> tuple[torch.Tensor, torch.Tensor]:
+        """Normalized ``loc`` and ``scale``, each ``(B, H, action_dim)``."""
+        self.check_inputs(batch)
+        cfg = self.config
+        xyz, seg = select_points(batch[POINTS_KEY].float(), batch[SEGMENT_KEY].long(), cfg.use_robot_points,
+                                 cfg.num_points, shuffle=self.training)
+        centred = self.normalizer.centre_points(xyz)
+        feats = F.one_hot(seg.clamp(0, NUM_SEGMENTS - 1), NUM_SEGMENTS).to(centred.dtype)
+        centres, point_feats = self.encoder(centred, feats)
+        tokens = self.token_proj(point_feats) + self.pos_embed(self.normalizer.scale_points(centres))
+        if self.state_proj is not None:
+            state = self.normalizer.norm_state(batch[STATE_KEY].float())
+            tokens = torch.cat([tokens, self.state_proj(state).unsqueeze(1)], dim=1)
+        latents = self.readout(tokens)
+        raw = self.head(latents).float()
+        loc, raw_scale = raw.chunk(2, dim=-1)
+        # softplus(0) + floor: unit-ish initial scale; the floor keeps the NLL bounded below
+        scale = F.softplus(raw_scale + 0.5413) + cfg.min_scale
+        return loc, scale
+
+    def loss(self, batch: dict) -> tuple[torch.Tensor, dict[str, float]]:
+        """Batch mean of the Eq. 11 chunk NLL (normalized action units), and logging figures."""
+        loc, scale = self(batch)
+        target = self.normalizer.norm_action(batch[ACTION_KEY].float())
+        if target.shape != loc.shape:
+            raise ValueError(f"{ACTION_KEY} chunk must be {tuple(loc.shape)}, got {tuple(target.shape)}")
+        low, high = self.normalizer.action_bounds()
+        pad = batch.get(PAD_KEY)
+        nll = chunk_nll(target, loc, scale, low, high, pad)
+        valid = (~pad).sum() if pad is not None else torch.tensor(loc.shape[0] * loc.shape[1])
+        with torch.no_grad():
+            pred = self.normalizer.unnorm_action(truncnorm_mode(loc, low, high))
+            err = torch.linalg.norm(pred - batch[ACTION_KEY].float(), dim=-1)
+            if pad is not None:
+                err = err.masked_fill(pad, 0.0)
+            l2 = err.sum() / valid.clamp(min=1)
+        return nll.mean(), {"nll": float(nll.mean()), "nll_per_step": float(nll.sum() / valid.clamp(min=1)),
+                            "l2_rad": float(l2)}
+
+    @torch.no_grad()
+    def predict_chunk(self, batch: dict, mode: str = "mode", generator: torch.Generator | None = None) -> torch.Tensor:
+        """Absolute joint targets ``(B, H, action_dim)`` (rad, inside the joint limits).
+
+        ``mode``: ``"mode"`` (loc clamped to the box; deterministic), ``"mean"`` or ``"sample"``.
+        """
+        loc, scale = self(batch)
+        low, high = self.normalizer.action_bounds()
+        if mode == "mode":
+            a = truncnorm_mode(loc, low, high)
+        elif mode == "mean":
+            a = truncnorm_mean(loc, scale, low, high)
+        elif mode == "sample":
+            a = truncnorm_sample(loc, scale, low, high, generator)
+        else:
+            raise ValueError(f"predict_chunk: mode must be 'mode', 'mean' or 'sample', got {mode!r}")
+        out = self.normalizer.unnorm_action(a)
+        return torch.minimum(torch.maximum(out, self.normalizer.joint_low), self.normalizer.joint_high)
