@@ -6,7 +6,8 @@ frame laid out like the synthetic point cloud of ``SynManDex-Lift-v0``: 10 % sta
 one shard per episode, assembled with ``build_lerobot_dataset`` (ledataset), then loaded with
 ``open_dataset`` (``LeRobotDataset`` with 16-step action chunks) twice: cold (empty Arrow cache,
 includes the parquet -> Arrow conversion) and warm (cache reused). samples/s: a shuffled
-``torch.utils.data.DataLoader`` at ``--batch`` over ``--batches`` batches.
+``torch.utils.data.DataLoader`` at ``--batch`` over ``--batches`` batches. ``read_frames``: the
+whole dataset read into numpy with pyarrow (the fast path for in-memory training).
 
     python benchmarks/dataset_io.py [--episodes 20] [--frames 100] [--points 2048] [--batch 32] [--workers 0]
 """
@@ -67,7 +68,7 @@ def main() -> None:
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     import torch
 
-    from synmandex_data.dataset import build_lerobot_dataset, open_dataset, write_shard
+    from synmandex_data.dataset import build_lerobot_dataset, open_dataset, read_frames, write_shard
     from synmandex_data.dataset.offline import lerobot_dataset_class
 
     work = Path(tempfile.mkdtemp(prefix="synmandex_dataset_io_"))
@@ -99,6 +100,10 @@ def main() -> None:
         start = time.perf_counter()
         ds = open_dataset(root, horizon=16, cache_dir=cache)
         print(f"load ({label} cache): {time.perf_counter() - start:.2f} s for {len(ds)} frames")
+    start = time.perf_counter()
+    arrays = read_frames(root)
+    print(f"read_frames (pyarrow, all frames in memory): {time.perf_counter() - start:.2f} s, "
+          f"{sum(a.nbytes for a in arrays.values()) / 1e6:.0f} MB")
     loader = torch.utils.data.DataLoader(ds, batch_size=args.batch, shuffle=True, num_workers=args.workers,
                                          generator=torch.Generator().manual_seed(0))
     it = iter(loader)

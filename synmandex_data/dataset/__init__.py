@@ -7,8 +7,8 @@ chunks), :func:`read_episode_meta`, :func:`read_rejected`. Schema: :mod:`.schema
 Importing this package does not import ``ledataset`` or the env package (both are slow to import).
 """
 from synmandex_data.dataset.build import build_lerobot_dataset
-from synmandex_data.dataset.reader import (DatasetInfo, check_dataset, open_dataset, read_episode_meta, read_info,
-                                           read_rejected)
+from synmandex_data.dataset.reader import (DatasetInfo, check_dataset, open_dataset, read_episode_meta, read_frames,
+                                           read_info, read_rejected)
 from synmandex_data.dataset.records import EpisodeFrames, EpisodeMeta, make_keyframe
 from synmandex_data.dataset.schema import (ACTION, PHASE, PHASE_NAMES, POINTS, SCHEMA_VERSION, SEGMENT_NAMES,
                                            SEGMENTS, STATE, DatasetError, Phase)
@@ -18,5 +18,5 @@ from synmandex_data.dataset.shards import (Shard, ShardHeader, iter_shard_episod
 __all__ = ["ACTION", "PHASE", "PHASE_NAMES", "POINTS", "SCHEMA_VERSION", "SEGMENTS", "SEGMENT_NAMES", "STATE",
            "DatasetError", "DatasetInfo", "EpisodeFrames", "EpisodeMeta", "Phase", "Shard", "ShardHeader",
            "build_lerobot_dataset", "check_dataset", "iter_shard_episodes", "make_keyframe", "open_dataset",
-           "read_episode_meta", "read_info", "read_rejected", "read_shard", "read_shard_header", "shard_path",
+           "read_episode_meta", "read_frames", "read_info", "read_rejected", "read_shard", "read_shard_header", "shard_path",
            "write_shard"]

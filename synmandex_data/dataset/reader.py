@@ -160,6 +160,44 @@ def open_dataset(root: str | Path, repo_id: str | None = None, horizon: int = 16
             raise S.DatasetError(f"{root}: LeRobotDataset could not load it locally: {e}") from e
 
 
+FRAME_COLUMNS = (S.STATE, S.ACTION, S.POINTS, S.SEGMENTS, S.PHASE, "timestamp", "frame_index", "episode_index",
+                 "index", "task_index")
+
+
+def read_frames(root: str | Path, columns: tuple[str, ...] = FRAME_COLUMNS) -> dict[str, np.ndarray]:
+    """All frames of the dataset as numpy arrays in dataset-index order, read straight from its
+    parquet files with pyarrow (no ``ledataset``, no Arrow cache): ``observation.state`` /
+    ``action`` (F, 36) float32, ``observation.pointcloud`` (F, N, 3) float32,
+    ``observation.pointcloud_segment`` (F, N) uint8, ``phase`` / ``episode_index`` / ... (F,).
+    The same values the LeRobot loader hands out per frame (a test checks it), for trainers that
+    keep the whole dataset in memory instead of paying the loader's per-item Python conversion."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    root = Path(root)
+    info = check_dataset(root)
+    shapes = {k: tuple(v["shape"]) for k, v in S.lerobot_features(info.num_points).items()}
+    paths = sorted((root / "data").glob("*/*.parquet"))
+    table = pa.concat_tables([pq.read_table(p, columns=list(dict.fromkeys((*columns, "index")))) for p in paths])
+    order = np.argsort(_column(table, "index"), kind="stable")
+    out = {}
+    for name in columns:
+        arr = _column(table, name)
+        shape = shapes.get(name, ())
+        out[name] = arr.reshape(len(table), *(() if shape == (1,) else shape))[order]
+    return out
+
+
+def _column(table, name: str) -> np.ndarray:
+    """A column's values flattened to numpy (fixed-size lists and datasets' ArrayND extension types)."""
+    col = table.column(name).combine_chunks()
+    if hasattr(col, "storage"):  # datasets.Array2D is an Arrow extension type over nested lists
+        col = col.storage
+    while hasattr(col, "flatten") and hasattr(col.type, "value_type"):
+        col = col.flatten()
+    return col.to_numpy(zero_copy_only=False)
+
+
 @contextlib.contextmanager
 def _datasets_cache(cache_dir: str | Path | None):
     """Point the ``datasets`` Arrow cache at ``cache_dir`` while the loader is built (the library

@@ -10,8 +10,8 @@ import pytest
 import torch
 
 from synmandex_data.dataset import (DatasetError, EpisodeMeta, build_lerobot_dataset, check_dataset, open_dataset,
-                                    read_episode_meta, read_info, read_rejected, read_shard, shard_path,
-                                    write_shard)
+                                    read_episode_meta, read_frames, read_info, read_rejected, read_shard,
+                                    shard_path, write_shard)
 
 pytestmark = [
     pytest.mark.slow,  # importing ledataset + the robot package alone takes > 10 s here
@@ -98,6 +98,19 @@ def test_plain_lerobot_loader_returns_what_was_written(built):
             np.testing.assert_array_equal(item["observation.pointcloud_segment"].numpy(), frames.segments[t])
             assert item["phase"].item() == frames.phase[t] and item["task"] == "lift the mug"
             k += 1
+
+
+def test_read_frames_matches_the_lerobot_loader(built):
+    from ledataset.datasets.lerobot_dataset import LeRobotDataset
+
+    arrays = read_frames(built["root"])
+    ds = LeRobotDataset(REPO_ID, root=built["root"])
+    assert arrays["observation.pointcloud"].shape == (87, N, 3) and arrays["observation.pointcloud"].dtype == np.float32
+    assert arrays["index"].tolist() == list(range(87))
+    for k in (0, 19, 20, 59, 60, 86):
+        item = ds[k]
+        for name, arr in arrays.items():
+            np.testing.assert_allclose(arr[k], item[name].numpy(), rtol=1e-7, err_msg=f"{name}[{k}]")
 
 
 def test_action_chunks_pad_at_episode_ends(built):
