@@ -160,6 +160,11 @@ def _cached_models(hands: tuple[str, ...], device: str) -> dict[str, HandModel]:
     return hand_models(hands, torch.device(device))
 
 
+def cached_hand_models(hands: Sequence[str], device: str | torch.device = "cpu") -> dict[str, HandModel]:
+    """:func:`hand_models`, built once per process for each (hands, device): per-object jobs reuse them."""
+    return _cached_models(tuple(str(h) for h in hands), str(device))
+
+
 def object_geometry(asset, cfg: "RefineConfig | Mapping[str, Any]", device) -> ObjectGeometry:
     """SDF + seeded surface samples of ``asset`` (table plane at its rest pose when ``cfg.table``)."""
     from .sdf import ObjectSDF, SDFError
@@ -373,7 +378,7 @@ class RefineJob:
     def __call__(self, ref: ObjectRef, seed: int) -> dict:
         from .sdf import SDFError
 
-        models = _cached_models(tuple(self.cfg.hands), self.device)
+        models = cached_hand_models(self.cfg.hands, self.device)
         asset = ref.load()
         seeds = None if self.cfg.init == "random" else load_seeds(self.seeds_dir, ref.object_id, self.cfg.n_seeds)
         try:

@@ -28,8 +28,8 @@ from .diffusion import DiffusionConfig, PreGraspDiffusion, draw_labels, load_che
 from .records import HumanPreGrasp, load_records
 from .train import TrainConfig, train_from_records
 
-__all__ = ["train_prior", "sample_prior", "eval_prior", "SampleConfig", "HumanPrior", "load_prior", "sample_object",
-           "SampleJob"]
+__all__ = ["train_prior", "sample_prior", "eval_prior", "SampleConfig", "HumanPrior", "load_prior", "cached_prior",
+           "sample_object", "SampleJob"]
 
 
 class PriorCommandError(ValueError):
@@ -109,6 +109,11 @@ def _cached_prior(checkpoint: str, bps_json: str, device: str) -> HumanPrior:
     return load_prior(checkpoint, json.loads(bps_json), device)
 
 
+def cached_prior(checkpoint: str | Path, bps: dict | None = None, device: str | torch.device = "cpu") -> HumanPrior:
+    """:func:`load_prior`, once per process for each (checkpoint, bps, device): per-object jobs reuse it."""
+    return _cached_prior(str(checkpoint), json.dumps(dict(bps or {}), sort_keys=True), str(device))
+
+
 def sample_object(prior: HumanPrior, asset, cfg: SampleConfig, seed: int) -> list[HumanPreGrasp]:
     """``cfg.n`` human pre-grasps (object frame, source ``diffusion``) for ``asset`` (an ObjectAsset).
 
@@ -140,7 +145,7 @@ class SampleJob:
     def __call__(self, ref: Any, seed: int) -> int:
         from .records import save_records
 
-        prior = _cached_prior(self.checkpoint, json.dumps(self.bps, sort_keys=True), self.device)
+        prior = cached_prior(self.checkpoint, self.bps, self.device)
         records = sample_object(prior, ref.load(), self.cfg, seed)
         save_records(Path(self.out_dir) / f"{ref.object_id}.npz", records)
         return len(records)
@@ -155,7 +160,7 @@ def sample_prior(cfg) -> dict:
     scfg = SampleConfig.from_dict({k: c.get(k) for k in SampleConfig.__dataclass_fields__ if k in c})
     out = Path(c["out_dir"])
     device = str(c.get("device", "cpu"))
-    _cached_prior(str(c["checkpoint"]), json.dumps(dict(c.get("bps") or {}), sort_keys=True), device)  # fail early
+    cached_prior(c["checkpoint"], c.get("bps"), device)  # a bad checkpoint fails here, before any worker
     refs, skipped = ObjectSelection.from_config(c).resolve()
     job = SampleJob(str(c["checkpoint"]), dict(c.get("bps") or {}), scfg, str(out), device)
     report = run_objects(job, refs, RunConfig.from_config(c), is_done=FilesDone(str(out), (".npz",)),

@@ -34,10 +34,14 @@ def _entry_id(name: str) -> str:
     return re.sub(r"[^0-9A-Za-z_]+", "_", name)
 
 
-@functools.lru_cache(maxsize=16)
-def _folder_entries_cached(root: str) -> tuple[tuple[str, str | None, str], ...]:
+def folder_entries(object_dir: str | Path) -> list[tuple[str, Path | None, str]]:
+    """``(object_id, main mesh path or None, reason unusable or "")`` per entry of ``object_dir``,
+    sorted by entry name (non-mesh files such as ``LICENSE`` are not entries)."""
+    root = Path(object_dir).expanduser().resolve()
+    if not root.is_dir():
+        raise MeshImportError(root, "object_dir is not a folder")
     rows, seen = [], set()
-    for p in sorted(Path(root).iterdir()):
+    for p in sorted(root.iterdir()):
         if p.is_dir():
             oid, mesh = _entry_id(p.name), _main_mesh_in(p)
             reason = "" if mesh is not None else f"no mesh file ({', '.join(MESH_SUFFIXES)}) in {p}"
@@ -49,21 +53,12 @@ def _folder_entries_cached(root: str) -> tuple[tuple[str, str | None, str], ...]
             rows.append((f"{oid}@{p.name}", None, f"duplicate object id {oid!r} ({p} and an earlier entry)"))
             continue
         seen.add(oid)
-        rows.append((oid, None if mesh is None else str(mesh), reason))
-    return tuple(rows)
-
-
-def folder_entries(object_dir: str | Path) -> list[tuple[str, Path | None, str]]:
-    """``(object_id, main mesh path or None, reason unusable or "")`` per entry of ``object_dir``,
-    sorted by entry name. Listed once per process (add entries in a new process)."""
-    root = Path(object_dir).expanduser().resolve()
-    if not root.is_dir():
-        raise MeshImportError(root, "object_dir is not a folder")
-    return [(oid, None if m is None else Path(m), why) for oid, m, why in _folder_entries_cached(str(root))]
+        rows.append((oid, mesh, reason))
+    return rows
 
 
 @functools.lru_cache(maxsize=256)
-def _import_cached(mesh_path: str, object_id: str) -> ObjectAsset:
+def _import_cached(mesh_path: str, mtime_ns: int, object_id: str) -> ObjectAsset:
     return import_mesh(mesh_path, object_id=object_id)
 
 
@@ -78,7 +73,7 @@ def load_object(object_id: str, object_dir: str | Path | None = None) -> ObjectA
         if oid == object_id:
             if mesh is None:
                 raise MeshImportError(Path(object_dir) / object_id, reason)
-            return _import_cached(str(mesh), oid)
+            return _import_cached(str(mesh), mesh.stat().st_mtime_ns, oid)  # a changed file is re-imported
     raise MeshImportError(Path(object_dir) / object_id, f"no entry with object id {object_id!r} in {object_dir}")
 
 

@@ -27,3 +27,16 @@ def test_unknown_keys_raise_the_given_error_naming_them():
         known_fields(_Cfg, {"stpes": 2, "lr_typo": 1}, KeyError, "options", "; see docs")
     with pytest.raises(OptimizerError, match=r"unknown optimizer options \['stepz'\]"):
         OptimizerConfig.from_dict({"stepz": 10})
+
+
+def test_plain_converts_dictconfig_and_copies_mappings():
+    from omegaconf import OmegaConf
+
+    from synmandex_data.config import plain
+
+    cfg = OmegaConf.create({"split": "train", "out": "${split}_dir", "nested": {"a": [1, 2]}})
+    d = plain(cfg)
+    assert d == {"split": "train", "out": "train_dir", "nested": {"a": [1, 2]}}  # interpolations resolved
+    assert type(d) is dict and type(d["nested"]) is dict
+    src = {"a": 1}
+    assert plain(src) == src and plain(src) is not src and plain(None) == {}

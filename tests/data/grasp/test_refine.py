@@ -125,3 +125,22 @@ def test_bad_worker_count_is_rejected(tmp_path):
 
     with pytest.raises(RunnerError, match="workers"):
         main(_cfg(tmp_path, "workers=0"))
+
+
+@pytest.mark.slow
+def test_refine_a_mesh_folder_skips_what_cannot_be_imported(tmp_path):
+    import trimesh
+
+    meshes = tmp_path / "meshes"
+    (meshes / "007_red_can").mkdir(parents=True)
+    trimesh.creation.cylinder(0.03, 0.1).export(meshes / "007_red_can" / "textured.obj")
+    (meshes / "empty.stl").write_bytes(b"")
+    out = tmp_path / "out"
+    table = main(load_config("refine", [f"out_dir={out}", f"object_dir={meshes}", "n_objects=null", "n_seeds=4",
+                                        "optimizer.steps=8", "sdf.resolution=20", "object_points=64",
+                                        "gallery.enabled=false"]))
+    row = table["xhand_right_random"]
+    assert row["objects"] == 1 and row["candidates"] == 4 and "red_can" in row["classes"]
+    run = json.loads((out / "run_xhand_right_random.json").read_text())
+    assert run["ran"] == ["007_red_can"] and "empty file" in run["skipped"]["empty"]
+    assert np.load(out / "xhand_right_random" / "007_red_can.npz")["right_joints"].shape == (4, 12)

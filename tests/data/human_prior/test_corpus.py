@@ -192,3 +192,24 @@ def test_gallery_png(bottle, tmp_path) -> None:
     asset, recs, _ = bottle
     png = write_gallery(None, tmp_path / "g.png", per_type=1, records=recs, mesh_of=lambda oid: asset.mesh)
     assert png.stat().st_size > 10_000
+
+
+def test_corpus_from_a_mesh_folder_skips_an_unusable_mesh(tmp_path) -> None:
+    import trimesh
+
+    from synmandex_data.cli import load_config
+
+    meshes = tmp_path / "meshes"
+    (meshes / "001_can").mkdir(parents=True)
+    trimesh.creation.cylinder(0.03, 0.11).export(meshes / "001_can" / "textured.obj")
+    (meshes / "flat.obj").write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n")  # one triangle: no volume
+    out = tmp_path / "corpus"
+    cfg = load_config("corpus", [f"out_dir={out}", f"object_dir={meshes}", "gallery.enabled=false",
+                                 "synth.candidates_per_type=8", "synth.candidates_per_role=4",
+                                 "synth.singles_per_type=2", "synth.pairs_per_role=1"])
+    summary = run_corpus(cfg)
+    assert summary["run"]["ran"] == ["001_can"] and summary["records"] > 0
+    assert summary["run"]["skipped"]["flat"].startswith("MeshImportError") and "volume" in summary["run"]["skipped"]["flat"]
+    recs = load_corpus(out)
+    assert {r.object_id for r in recs} == {"001_can"}
+    assert json.loads((out / "001_can.json").read_text())["class_name"] == "can"

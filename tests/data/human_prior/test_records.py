@@ -36,3 +36,20 @@ def test_round_trip(tmp_path) -> None:
 def test_bad_fields_raise(bad) -> None:
     with pytest.raises(RecordError):
         _rec(0, **bad)
+
+
+def test_dict_round_trip_through_json() -> None:
+    import json
+
+    a = _rec(5, pair_id=2, scale=1.05)
+    b = HumanPreGrasp.from_dict(json.loads(json.dumps(a.to_dict())))
+    assert (b.object_id, b.side, b.pair_id, b.scale, b.meta) == (a.object_id, a.side, 2, 1.05, a.meta)
+    for f in ("approach_dir", "wrist_pos", "wrist_rot", "theta", "keypoints"):
+        np.testing.assert_allclose(getattr(b, f), getattr(a, f), rtol=0, atol=1e-15)
+    with pytest.raises(RecordError, match="unknown HumanPreGrasp keys"):
+        HumanPreGrasp.from_dict({**a.to_dict(), "hand": "xhand"})
+
+
+def test_save_leaves_no_temp_file(tmp_path) -> None:
+    save_records(tmp_path / "c.npz", [_rec(0)])
+    assert [p.name for p in tmp_path.iterdir()] == ["c.npz"]
