@@ -81,7 +81,7 @@ class IKConfig:
     w_pinch: float = 1.0
     w_coll: float = 100.0           # per m^2 of summed squared margin violation
     w_reg_arm: float = 1e-6         # per rad^2 (a 6-DoF arm has no null space: only conditioning)
-    w_reg_hand: float = 1e-3        # per rad^2
+    w_reg_hand: float = 1e-5        # per rad^2 (weaker than the keypoint pull beyond robust_delta)
     w_drift: float = 1.0
     robust: str = "huber"
     robust_delta: float = 0.01      # m
@@ -93,7 +93,9 @@ class IKConfig:
     reject_keypoint: float = 0.03   # m, mean over the 21 keypoints of each targeted hand
     limit_tol: float = 1e-6
     margins: CollisionMargins = field(default_factory=CollisionMargins)
-    collision_buffer: float = 0.005  # m beyond each margin where the penalty already acts
+    # m beyond each margin where the penalty already acts, so the optimum lands inside the margin;
+    # the refined wrist drifts by about this much (in sphere motion) where a target sits on a margin
+    collision_buffer: float = 0.001
     object_hand_root: bool = False   # also keep the palm spheres off the object (margin hand_object)
     max_object_points: int = 512     # object points used (evenly strided subset)
     dtype: str = "float64"
