@@ -47,8 +47,6 @@ hash of the mesh arrays and the build parameters.
 from __future__ import annotations
 
 import hashlib
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -572,14 +570,9 @@ class ObjectSDF:
         values, normals, flagged, cell_cands = _build_grid(tables, origin, h, n, tolerance, exact_band,
                                                            exact_surface)
         if cache:
-            path.parent.mkdir(parents=True, exist_ok=True)
             # Atomic write: a crash never leaves a truncated cache entry.
-            fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".npz.tmp")
-            os.close(fd)
-            with open(tmp, "wb") as fh:
-                np.savez(fh, values=values, normals=normals, origin=origin, voxel=h,
-                         flagged=flagged, cell_cands=cell_cands)
-            os.replace(tmp, path)
+            runtime.atomic_write(path, lambda fh: np.savez(fh, values=values, normals=normals, origin=origin, voxel=h,
+                                                           flagged=flagged, cell_cands=cell_cands))
         return cls(values, normals, origin, h, flagged, cell_cands, tables, params, device, dtype)
 
     @property

@@ -13,7 +13,6 @@ configuration, so a changed mesh or basis never returns a stale code.
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 from typing import Any
 
@@ -105,10 +104,8 @@ class BPSEncoder:
                 return code.copy()
         code = self._compute(obj if isinstance(obj, trimesh.Trimesh) else verts)
         if self.cache:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(path.name + f".{os.getpid()}.tmp.npz")
-            np.savez(tmp, code=code, basis_config=np.array([self.n_points, self.radius, self.seed]))
-            tmp.replace(path)
+            runtime.atomic_write(path, lambda fh: np.savez(
+                fh, code=code, basis_config=np.array([self.n_points, self.radius, self.seed])))
         self._memory[key] = code
         return code.copy()
 

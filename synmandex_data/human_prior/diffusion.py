@@ -27,6 +27,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from synmandex_envs.runtime import atomic_write
+
 from .hand_model import JOINT_LOWER, JOINT_UPPER, HandModel, matrix_to_rot6d, rot6d_to_matrix
 from .records import GRASP_TYPES, HAND_ROLES, SIDES, HumanPreGrasp
 
@@ -434,10 +436,7 @@ def save_checkpoint(path: str | Path, model: PreGraspDiffusion, extra: dict | No
         "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()},
         "extra": extra or {},
     }
-    tmp = path.with_name(path.name + ".tmp")
-    torch.save(payload, tmp)
-    tmp.replace(path)
-    return path
+    return atomic_write(path, lambda fh: torch.save(payload, fh))
 
 
 def load_checkpoint(path: str | Path, device: torch.device | str = "cpu") -> tuple[PreGraspDiffusion, dict]:

@@ -195,6 +195,8 @@ class RetargetJob:
     def __call__(self, ref: ObjectRef, seed: int) -> dict:
         recs = object_records(self.records, ref.object_id)
         models = retarget_models(self.cfg)
+        for side in sorted({r.side for r in recs} & set(models.specs)):
+            models.retargeter(side)  # loaded once per process: not part of the per-hand time
         t0 = time.perf_counter()
         seeds = retarget_object(recs, models, self.cfg, seed)
         seconds = time.perf_counter() - t0

@@ -438,12 +438,8 @@ class GeoRTRetargeter:
 
     def save(self, path: str | Path) -> Path:
         """Write the checkpoint atomically (temp file + rename)."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(path.suffix + ".tmp")
-        torch.save(self.state(), tmp)
-        os.replace(tmp, path)
-        return path
+        state = self.state()
+        return runtime.atomic_write(path, lambda fh: torch.save(state, fh))
 
     @classmethod
     def load(cls, path: str | Path, spec: HandSpec, device: str | torch.device = "cpu",

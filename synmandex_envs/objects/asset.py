@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
@@ -18,7 +16,7 @@ import numpy as np
 import trimesh
 from trimesh import transformations as tf
 
-from synmandex_envs.runtime import cache_dir
+from synmandex_envs.runtime import atomic_write, cache_dir
 
 # Bump when mesh generation, rest-pose selection or the cache layout changes: invalidates caches.
 ASSET_VERSION = 5
@@ -191,19 +189,6 @@ def compute_rest_pose(mesh: trimesh.Trimesh) -> RestPose:
     return RestPose(position=np.array([0.0, 0.0, -float(z.min())]), quaternion=q)
 
 
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def mesh_hash(mesh: trimesh.Trimesh) -> str:
     """Content hash of a mesh's vertices and faces (hex)."""
     h = hashlib.sha1()
@@ -216,7 +201,7 @@ def write_mesh_file(mesh: trimesh.Trimesh, path: Path) -> Path:
     """Write ``mesh`` as OBJ atomically (skips when the file already exists)."""
     path = Path(path)
     if not path.exists():
-        _atomic_write_bytes(path, trimesh.exchange.obj.export_obj(mesh, include_normals=False,
+        atomic_write(path, trimesh.exchange.obj.export_obj(mesh, include_normals=False,
                                                                  include_texture=False, digits=10).encode())
     return path
 
@@ -262,7 +247,7 @@ def save_cached_geometry(path: Path, mesh: trimesh.Trimesh, rest_pose: RestPose)
     buf = io.BytesIO()
     np.savez(buf, vertices=mesh.vertices, faces=mesh.faces, position=rest_pose.position,
              quaternion=rest_pose.quaternion)
-    _atomic_write_bytes(Path(path), buf.getvalue())
+    atomic_write(Path(path), buf.getvalue())
 
 
 def load_cached_geometry(path: Path) -> tuple[trimesh.Trimesh, RestPose] | None:
