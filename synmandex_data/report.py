@@ -49,6 +49,30 @@ def funnel_counts(rows: list[dict]) -> dict:
             "held_pct_of_executed": 100.0 * counts["held"] / ex, "failures": dict(sorted(failures.items()))}
 
 
+def _ik_residuals(ex: list[dict], prefix: str) -> dict:
+    pos = [v for r in ex for v in r["ik"]["wrist_pos_err"].values() if v is not None]
+    rot = [v for r in ex for v in r["ik"]["wrist_rot_err"].values() if v is not None]
+    kpt = [r["ik"]["keypoint_err"] for r in ex if r["ik"].get("keypoint_err") is not None]
+    mean = (lambda x, k: float(k * np.mean(x)) if x else None)  # noqa: E731
+    return {f"{prefix}wrist_err_cm": mean(pos, 100.0), f"{prefix}wrist_err_deg": mean(rot, 180.0 / np.pi),
+            f"{prefix}keypoint_err_cm": mean(kpt, 100.0)}
+
+
+def ik_table_row(rows: list[dict]) -> dict:
+    """The Table 12 columns over the executed candidates: terminal wrist error (cm / deg, mean over
+    hands) and keypoint error (cm), over all executed candidates and over the IK-valid ones
+    (``valid_*``), IK valid %, lift %, IK seconds per candidate."""
+    ex = [r for r in rows if r.get("executed") and r.get("ik")]
+    if not ex:
+        return {"executed": 0}
+    valid = [r for r in ex if r.get("ik_failure") is None]
+    sec = [r["ik"]["seconds"] for r in ex if r["ik"].get("seconds") is not None]
+    return {"executed": len(ex), **_ik_residuals(ex, ""), **_ik_residuals(valid, "valid_"),
+            "ik_valid_pct": float(100.0 * len(valid) / len(ex)),
+            "lift_pct": float(100.0 * np.mean([bool(r.get("admitted")) for r in ex])),
+            "ik_seconds_per_candidate": float(np.mean(sec)) if sec else None}
+
+
 def funnel_markdown(title: str, funnel: dict, extra_lines: list[str] | None = None) -> str:
     c, p = funnel["counts"], funnel["pct"]
     lines = [f"## {title}", "", "| stage | count | % of candidates |", "|---|---|---|"]
@@ -107,9 +131,13 @@ def write_summary(out_dir: str | Path, title: str, rows: list[dict], extra: dict
 
     out_dir = Path(out_dir)
     funnel = funnel_counts(rows)
-    summary = {"title": title, "funnel": funnel, **(extra or {})}
+    ik = ik_table_row(rows)
+    summary = {"title": title, "funnel": funnel, "ik_table": ik, **(extra or {})}
     extra_lines = [""] + [f"- {k}: {v}" for k, v in (extra or {}).items() if not isinstance(v, (dict, list))]
     atomic_write(out_dir / "summary.json", json.dumps(summary, indent=2))
+    if ik.get("executed"):
+        extra_lines += ["", "IK over executed candidates (Table 12 columns): " + ", ".join(
+            f"{k} {v:.2f}" if isinstance(v, float) else f"{k} {v}" for k, v in ik.items())]
     atomic_write(out_dir / "summary.md", funnel_markdown(title, funnel, extra_lines))
     funnel_png(funnel, out_dir / "funnel.png", title)
     return summary

@@ -23,7 +23,7 @@ import torch
 from synmandex_data.records import FailureReason, RefinedGrasp
 
 from .cartesian import straight_move
-from .keyframes import Keyframe, make_keyframe
+from .keyframes import Keyframe, make_keyframe, yaw_order
 from .phases import PhaseConfig, build_plan, hand_slices
 from .rollout import AdmissionConfig, Rollout, RolloutRunner
 
@@ -39,6 +39,7 @@ class ExecuteConfig:
 
     object_xy: tuple[float, float] = (0.0, 0.0)
     yaws: tuple[float, ...] = (0.0,)
+    ik_yaws: int = 3
     max_rollouts: int | None = None
     num_points: int = 2048
     record: bool = True
@@ -58,6 +59,8 @@ class ExecuteConfig:
         cfg = cls(**values)
         cfg.object_xy = tuple(float(v) for v in cfg.object_xy)
         cfg.yaws = tuple(float(v) for v in cfg.yaws) or (0.0,)
+        if int(cfg.ik_yaws) < 1:
+            raise ExecuteError(f"execute.ik_yaws must be >= 1, got {cfg.ik_yaws}")
         if cfg.max_rollouts is not None and int(cfg.max_rollouts) < 0:
             raise ExecuteError(f"execute.max_rollouts must be >= 0 or null, got {cfg.max_rollouts}")
         return cfg
@@ -125,22 +128,29 @@ class ObjectExecutor:
 
     # ------------------------------------------------------------------ IK over grasps x yaws
     def solve_keyframes(self, grasps: list[RefinedGrasp], seed: int) -> list[tuple[Keyframe, Any]]:
-        """Per grasp: (keyframe, IK solution) at the first yaw of ``yaws`` with a valid solution (else
-        the last yaw's). Each yaw is one batched solve over the grasps still unsolved."""
+        """Per grasp: (keyframe, IK solution) at the first of its ``ik_yaws`` most promising table
+        yaws (:func:`.keyframes.yaw_order` over ``yaws``) with a valid solution, else the last tried.
+        Round k solves, in one batch, the k-th yaw of every grasp still unsolved."""
         from .ik import HandTarget, solve_ik_batch
 
         rest = self.asset.rest_pose
+        orders = [yaw_order(g, rest.position, rest.quaternion, self.cfg.yaws, self.cfg.object_xy)[: self.cfg.ik_yaws]
+                  for g in grasps]
         out: list[tuple[Keyframe, Any] | None] = [None] * len(grasps)
         todo = list(range(len(grasps)))
-        for yaw in self.cfg.yaws:
+        for k in range(int(self.cfg.ik_yaws)):
+            todo = [i for i in todo if k < len(orders[i])]
             if not todo:
                 break
-            kfs = [make_keyframe(grasps[i], rest.position, rest.quaternion, self.cfg.object_xy, yaw) for i in todo]
+            kfs = [make_keyframe(grasps[i], rest.position, rest.quaternion, self.cfg.object_xy, orders[i][k])
+                   for i in todo]
             targets = [[HandTarget(s, h.world_from_root, h.joints) for s, h in kf.hands.items()] for kf in kfs]
             points = [world_points(self.asset, kf.world_from_object, self.cfg.object_points, seed) for kf in kfs]
             sols = solve_ik_batch(targets, object_points=points, cfg=self.ik_cfg, device=self.device,
                                   home_q=self.home, seed=seed)
             for i, kf, sol in zip(todo, kfs, sols):
+                if out[i] is not None:
+                    sol.seconds += out[i][1].seconds  # IK time of this grasp over all yaws tried
                 out[i] = (kf, sol)
             todo = [i for i, sol in zip(todo, sols) if sol.failure is not None]
         return out
