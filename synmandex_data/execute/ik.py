@@ -43,10 +43,10 @@ from dataclasses import asdict, dataclass, field, fields
 import numpy as np
 import torch
 
-from synmandex_data.records import FailureReason
+from synmandex_data.records import FailureReason, HandPose
 from synmandex_envs.robots.bimanual import SIDES, arm_home_pose, bimanual_spec, hand_spec
 from synmandex_envs.robots.kinematics import HandKinematics
-from synmandex_envs.robots.transforms import matrix_to_quat
+from synmandex_envs.robots.transforms import matrix_to_quat, quat_to_matrix_np
 
 from . import ur5e_analytic
 from .collision import KINDS, CollisionMargins, RobotSphereModel
@@ -152,6 +152,16 @@ class HandTarget:
             if self.keypoints.shape != (21, 3):
                 raise IKError(f"HandTarget {self.side}: keypoints must be (21, 3), got {self.keypoints.shape}")
 
+    @classmethod
+    def from_hand_pose(cls, pose: HandPose, world_from_object: np.ndarray,
+                       keypoints: np.ndarray | None = None) -> "HandTarget":
+        """The target of a record's :class:`HandPose` (root link pose in the object frame) for an
+        object placed at ``world_from_object`` (4, 4)."""
+        object_from_root = np.eye(4)
+        object_from_root[:3, :3] = quat_to_matrix_np(pose.quaternion)
+        object_from_root[:3, 3] = pose.position
+        return cls(pose.side, np.asarray(world_from_object, dtype=np.float64) @ object_from_root, pose.joints, keypoints)
+
 
 @dataclass
 class IKSolution:
@@ -199,6 +209,8 @@ class _Robot:
         names = self.kin.joint_names
         self.child = torch.tensor([self.kin.link_index(joints[n].child) for n in names], device=device)
         self.axis = t(np.array([np.asarray(joints[n].axis) / np.linalg.norm(joints[n].axis) for n in names]))
+        if any(joints[n].type != "revolute" for n in names):
+            raise IKError("the IK's geometric Jacobian assumes revolute joints only")
         anc = np.zeros((len(self.kin.link_names), len(names)))
         for li, link in enumerate(self.kin.link_names):
             while link in by_child:  # walk to the root, marking actuated joints
@@ -233,6 +245,19 @@ def so3_log(rot: torch.Tensor) -> torch.Tensor:
     n = v.norm(dim=-1, keepdim=True)
     scale = torch.where(n < 1e-9, 2.0 / w.clamp_min(1e-12), 2.0 * torch.atan2(n, w) / n.clamp_min(1e-12))
     return scale * v
+
+
+def so3_left_jacobian_inv(phi: torch.Tensor) -> torch.Tensor:
+    """(..., 3, 3) inverse left Jacobian of SO(3) at rotation vectors phi (..., 3): for
+    e = Log(R R*^T), a world-frame rotation d(omega) of R changes e by J_l^-1(e) d(omega)."""
+    theta = phi.norm(dim=-1)[..., None, None]
+    x, y, z = phi.unbind(-1)
+    zero = torch.zeros_like(x)
+    k = torch.stack([zero, -z, y, z, zero, -x, -y, x, zero], -1).reshape(*phi.shape[:-1], 3, 3)
+    t = theta.clamp(1e-6, np.pi - 1e-3)
+    coef = torch.where(theta < 1e-4, torch.full_like(theta, 1.0 / 12.0),
+                       1.0 / t.square() - (1 + torch.cos(t)) / (2 * t * torch.sin(t)))
+    return torch.eye(3, dtype=phi.dtype, device=phi.device) - 0.5 * k + coef * (k @ k)
 
 
 def _joint_frames(poses: torch.Tensor, child: torch.Tensor, axis: torch.Tensor):
@@ -359,28 +384,32 @@ def _seeds(robot: _Robot, b: _Batch, cfg: IKConfig, seeds: list[int]) -> tuple[t
 
 
 def _lm(q, free, evaluate, iters: int, cfg: IKConfig, lo, hi, done_energy: float = 0.0):
-    """Projected Levenberg-Marquardt, per configuration accept / reject. ``evaluate(q)`` ->
-    (E (B,), g (B, n), H (B, n, n)), g and H already zero on non-free joints. Stops early once
-    every configuration is below ``done_energy`` or has failed to improve 6 times in a row; a
-    configuration that is done no longer moves, so its result does not depend on its batch."""
-    e, g, h = evaluate(q)
-    lam = torch.full_like(e, cfg.lm_damping)
+    """Projected Levenberg-Marquardt, per configuration accept / reject. ``evaluate(q, rows)`` ->
+    (E, g, H) of configurations q (R, n) that are rows ``rows`` (R,) of the batch, g and H zero on
+    non-free joints. A configuration is done below ``done_energy`` or after 6 tries in a row
+    without a relative gain of 1e-6; done ones are no longer evaluated nor moved (so a result does
+    not depend on its batch); all done ends the loop."""
+    idx = torch.arange(len(q), device=q.device)
+    e, g, h = evaluate(q, idx)
+    q, lam = q.clone(), torch.full_like(e, cfg.lm_damping)
     stall = torch.zeros_like(e, dtype=torch.long)
-    freef = free.to(q.dtype)
     for _ in range(iters):
-        active = (e > done_energy) & (stall < 6)
-        if not bool(active.any()):
+        rows = torch.nonzero((e > done_energy) & (stall < 6)).squeeze(-1)
+        if len(rows) == 0:
             break
-        diag = torch.diagonal(h, dim1=-2, dim2=-1)
-        a = h + torch.diag_embed(lam[:, None] * (diag + 1e-3) + 1e-12 + (1 - freef))
-        step = -torch.linalg.solve(a, g[..., None])[..., 0]
-        q_try = torch.where(free, (q + step).clamp(lo, hi), q)
-        e2, g2, h2 = evaluate(q_try)
-        ok = (e2 < e) & torch.isfinite(e2) & active
-        stall = torch.where(ok & (e2 < e * (1 - 1e-6)), 0, stall + 1)
-        q = torch.where(ok[:, None], q_try, q)
-        e, g, h = torch.where(ok, e2, e), torch.where(ok[:, None], g2, g), torch.where(ok[:, None, None], h2, h)
-        lam = torch.where(ok, lam * 0.3, torch.where(active, lam * 4.0, lam)).clamp(1e-9, 1e9)
+        fr, hr, gr, lr = free[rows], h[rows], g[rows], lam[rows]
+        diag = torch.diagonal(hr, dim1=-2, dim2=-1)
+        a = hr + torch.diag_embed(lr[:, None] * (diag + 1e-3) + 1e-12 + (~fr).to(q.dtype))
+        sol, info = torch.linalg.solve_ex(a, gr[..., None])
+        step = torch.where((info == 0)[:, None], -sol[..., 0], torch.zeros_like(gr))  # singular: reject, damp more
+        q_try = torch.where(fr, (q[rows] + step).clamp(lo, hi), q[rows])
+        e2, g2, h2 = evaluate(q_try, rows)
+        ok = (e2 < e[rows]) & torch.isfinite(e2)
+        stall[rows] = torch.where(ok & (e2 < e[rows] * (1 - 1e-6)), 0, stall[rows] + 1)
+        q[rows] = torch.where(ok[:, None], q_try, q[rows])
+        e[rows], g[rows] = torch.where(ok, e2, e[rows]), torch.where(ok[:, None], g2, gr)
+        h[rows] = torch.where(ok[:, None, None], h2, hr)
+        lam[rows] = torch.where(ok, lr * 0.3, lr * 4.0).clamp(1e-9, 1e9)
     return q, e
 
 
@@ -393,12 +422,13 @@ def _arm_residual(robot: _Robot, side: str, qa: torch.Tensor, tgt: torch.Tensor)
 
 def _arm_eval(robot: _Robot, side: str, tgt: torch.Tensor, cfg: IKConfig):
     """Wrist-stage evaluate for one arm (B, 6): L_SE3 with its analytic GN derivatives."""
-    def evaluate(qa):
-        axes, origins, root, dp, e = _arm_residual(robot, side, qa, tgt)
+    def evaluate(qa, rows):
+        axes, origins, root, dp, e = _arm_residual(robot, side, qa, tgt[rows])
         jp = torch.cross(axes, root[:, None, :3, 3] - origins, dim=-1)  # (B, 6, 3)
         energy = dp.square().sum(-1) + cfg.lambda_rot * e.square().sum(-1)
-        g = 2 * (torch.einsum("bjk,bk->bj", jp, dp) + cfg.lambda_rot * torch.einsum("bjk,bk->bj", axes, e))
-        h = 2 * (jp @ jp.transpose(1, 2) + cfg.lambda_rot * axes @ axes.transpose(1, 2))
+        jr = axes @ so3_left_jacobian_inv(e).transpose(-1, -2)  # (B, 6, 3): d e / d q_j
+        g = 2 * (torch.einsum("bjk,bk->bj", jp, dp) + cfg.lambda_rot * torch.einsum("bjk,bk->bj", jr, e))
+        h = 2 * (jp @ jp.transpose(1, 2) + cfg.lambda_rot * jr @ jr.transpose(1, 2))
         return energy, g, h
     return evaluate
 
@@ -437,19 +467,18 @@ def _rho(d: torch.Tensor, cfg: IKConfig):
     return 0.5 * delta ** 2 * torch.log1p(ratio), 1.0 / (1.0 + ratio)
 
 
-def _objective(robot: _Robot, model: RobotSphereModel, b: _Batch, home: torch.Tensor, cfg: IKConfig):
-    """Refine-stage evaluate: Eq. 6 energy (B,), gradient (B, 36), GN matrix (B, 36, 36)."""
+def _objective(robot: _Robot, model: RobotSphereModel, batch: _Batch, home: torch.Tensor, cfg: IKConfig):
+    """Refine-stage evaluate: Eq. 6 energy (R,), gradient (R, 36), GN matrix (R, 36, 36)."""
     full = cfg.variant == "full"
-    m = b.side_mask.to(home.dtype)
-    ii, jj = (torch.tensor(x, device=home.device) for x in zip(*TIP_PAIRS))
+    mask = batch.side_mask.to(home.dtype)
     is_arm = torch.zeros(36, dtype=home.dtype, device=home.device)
     for side in SIDES:
         is_arm[ARM[side]] = 1.0
-    freef = b.free.to(home.dtype)
+    free_all = batch.free.to(home.dtype)
     tp, tr = cfg.max_wrist_pos_drift, cfg.max_wrist_rot_drift
 
-    def evaluate(q):
-        bsz = len(q)
+    def evaluate(q, rows):
+        b, m, freef = batch.rows(rows), mask[rows], free_all[rows]
         poses = robot.kin.link_poses(q)
         dp, e = _wrist_residual(robot, b, poses)
         dn, en = dp.norm(dim=-1, keepdim=True), e.norm(dim=-1, keepdim=True)
@@ -470,33 +499,16 @@ def _objective(robot: _Robot, model: RobotSphereModel, b: _Batch, home: torch.Te
         root_p = poses[:, robot.root_idx, :3, 3]
         anc_root = robot.anc[robot.root_idx]
         jp = _point_jac(axes, origins, root_p, anc_root)  # (B, 2, 36, 3)
-        jr = axes[:, None] * anc_root[None, :, :, None]
+        jr = (axes[:, None] * anc_root[None, :, :, None]) @ so3_left_jacobian_inv(e).transpose(-1, -2)
         f_dp, f_e = 2 * m[..., None] * dp + f_dp_d, 2 * cfg.lambda_rot * m[..., None] * e + f_e_d
         g = torch.einsum("bsjk,bsk->bj", jp, f_dp) + torch.einsum("bsjk,bsk->bj", jr, f_e)
         g_drift = torch.einsum("bsjk,bsk->bj", jp, f_dp_d) + torch.einsum("bsjk,bsk->bj", jr, f_e_d)
         h = 2 * (torch.einsum("bs,bsik,bsjk->bij", m, jp, jp) + cfg.lambda_rot * torch.einsum("bs,bsik,bsjk->bij", m, jr, jr))
         if full:
             x = robot.kp_layout.apply(poses, translate=True)  # (B, 42, 3)
-            r = x - b.kp.reshape(bsz, 42, 3)
-            rho, psi = _rho(r.norm(dim=-1), cfg)
-            mk = m.repeat_interleave(21, 1)
-            energy = energy + cfg.w_kpt * (mk * rho).sum(1)
-            f_x = cfg.w_kpt * (mk * psi)[..., None] * r
             jk = _point_jac(axes, origins, x, robot.anc[robot.kp_links])  # (B, 42, 36, 3)
-            h = h + torch.einsum("bp,bpik,bpjk->bij", cfg.w_kpt * mk * psi, jk, jk)
-            xs = x.reshape(bsz, 2, 21, 3)
-            dv = xs[:, :, ii] - xs[:, :, jj]
-            dd = dv.norm(dim=-1)
-            res = (dd - b.pinch_d) * b.pinch_mask
-            energy = energy + cfg.w_pinch * res.square().sum((1, 2))
-            fp = (2 * cfg.w_pinch * res / dd.clamp_min(1e-12))[..., None] * dv  # (B, 2, 10, 3) on tip i
-            off = torch.arange(2, device=q.device)[:, None] * 21
-            fi, fj = (off + ii).reshape(-1), (off + jj).reshape(-1)
-            f_x = f_x.index_add(1, fi, fp.reshape(bsz, -1, 3)).index_add(1, fj, -fp.reshape(bsz, -1, 3))
-            g = g + torch.einsum("bpjk,bpk->bj", jk, f_x)
-            n = (dv / dd.clamp_min(1e-12)[..., None]).reshape(bsz, -1, 3)
-            jd = torch.einsum("bpk,bpjk->bpj", n, jk[:, fi] - jk[:, fj])
-            h = h + 2 * cfg.w_pinch * torch.einsum("bp,bpi,bpj->bij", b.pinch_mask.reshape(bsz, -1).to(q.dtype), jd, jd)
+            e_hand, g_hand, h_hand = _hand_terms(b, m, x, jk, cfg)
+            energy, g, h = energy + e_hand, g + g_hand, h + h_hand
         g_c = _torque_grad(axes, origins, c.detach(), f_c, robot.anc[robot.kin.sphere_link_ids])
         g = g + g_c + 2 * reg_w * dq
         h = (h + g_c[:, :, None] * g_c[:, None] / (2 * pen + 1e-12)[:, None, None]
@@ -504,6 +516,32 @@ def _objective(robot: _Robot, model: RobotSphereModel, b: _Batch, home: torch.Te
              + torch.diag_embed(2 * reg_w))
         return energy, g * freef, h * freef[:, :, None] * freef[:, None]
     return evaluate
+
+
+def _hand_terms(b: _Batch, m: torch.Tensor, x: torch.Tensor, jk: torch.Tensor, cfg: IKConfig):
+    """Keypoint (Eq. 7) and pinch (Eq. 21) energies (B,), gradients (B, 36) and GN matrices from
+    keypoints x (B, 42, 3) (left 21 then right 21) and their Jacobians jk (B, 42, 36, 3)."""
+    bsz = len(x)
+    r = x - b.kp.reshape(bsz, 42, 3)
+    rho, psi = _rho(r.norm(dim=-1), cfg)
+    mk = m.repeat_interleave(21, 1)
+    energy = cfg.w_kpt * (mk * rho).sum(1)
+    f_x = cfg.w_kpt * (mk * psi)[..., None] * r
+    h = torch.einsum("bp,bpik,bpjk->bij", cfg.w_kpt * mk * psi, jk, jk)  # IRLS-weighted GN
+    ii, jj = (torch.tensor(v, device=x.device) for v in zip(*TIP_PAIRS))
+    xs = x.reshape(bsz, 2, 21, 3)
+    dv = xs[:, :, ii] - xs[:, :, jj]
+    dd = dv.norm(dim=-1)
+    res = (dd - b.pinch_d) * b.pinch_mask
+    energy = energy + cfg.w_pinch * res.square().sum((1, 2))
+    fp = (2 * cfg.w_pinch * res / dd.clamp_min(1e-12))[..., None] * dv  # (B, 2, 10, 3), on tip i; -fp on tip j
+    off = torch.arange(2, device=x.device)[:, None] * 21
+    fi, fj = (off + ii).reshape(-1), (off + jj).reshape(-1)
+    f_x = f_x.index_add(1, fi, fp.reshape(bsz, -1, 3)).index_add(1, fj, -fp.reshape(bsz, -1, 3))
+    unit = (dv / dd.clamp_min(1e-12)[..., None]).reshape(bsz, -1, 3)
+    jd = torch.einsum("bpk,bpjk->bpj", unit, jk[:, fi] - jk[:, fj])  # d |x_i - x_j| / d q
+    h = h + 2 * cfg.w_pinch * torch.einsum("bp,bpi,bpj->bij", b.pinch_mask.reshape(bsz, -1).to(x.dtype), jd, jd)
+    return energy, torch.einsum("bpjk,bpk->bj", jk, f_x), h
 
 
 @torch.no_grad()
@@ -604,11 +642,13 @@ def solve_ik_batch(keyframes: list[list[HandTarget]], *, object_points=None, cfg
     # distinct wrist-stage solutions first (a 6-DoF arm has few), then collision scoring of those only
     pool, distinct = _pick_distinct(e_wrist.clamp_min(1e-12).reshape(n, s), q_a, min(cfg.candidate_pool, s), cfg.dedupe_tol)
     p = pool.shape[1]
-    score = _score_seeds(robot, batch.repeat(p), q_a[rows, pool].reshape(n * p, 36), cfg).reshape(n, p)
     # refine only wrist-stage solutions that reach the wrist (the refine stage adds terms, it does not
-    # get closer), and the best one when none does (for the report)
+    # get closer), and the best one when none does (for the report); score just those
     keep = distinct & (reach.reshape(n, s).gather(1, pool) | (torch.arange(p, device=pool.device) == 0))
-    score = torch.where(keep, score, torch.full_like(score, float("inf")))
+    flat = torch.nonzero(keep.reshape(-1)).squeeze(-1)
+    score = torch.full((n * p,), float("inf"), dtype=q_a.dtype, device=q_a.device)
+    score[flat] = _score_seeds(robot, batch.repeat(p).rows(flat), q_a[rows, pool].reshape(n * p, 36)[flat], cfg)
+    score = score.reshape(n, p)
     k = max(1, min(k, int(keep.sum(1).max())))
     order = score.argsort(dim=1, stable=True)[:, :k]
     pick, kept = pool.gather(1, order), keep.gather(1, order).reshape(-1)
@@ -617,7 +657,7 @@ def solve_ik_batch(keyframes: list[list[HandTarget]], *, object_points=None, cfg
         model = robot.model.restricted(robot.model.spheres(q0), bk.obj, cfg.refine_within)
         q_b, energy = _lm(q0, bk.free, _objective(robot, model, bk, home, cfg), cfg.refine_iters, cfg, robot.lo, robot.hi)
     else:
-        q_b, energy = q0, _objective(robot, robot.model, bk, home, cfg)(q0)[0]
+        q_b, energy = q0, _objective(robot, robot.model, bk, home, cfg)(q0, torch.arange(len(q0), device=q0.device))[0]
     met = _evaluate_metrics(robot, bk, q_b, cfg)
     reach_kf = reach.reshape(n, s).any(1).tolist()
     seconds = (time.perf_counter() - start) / n

@@ -183,6 +183,18 @@ def test_config_validation():
         IKConfig.from_dict({"margins": {"arm_tabel": 0.02}})
 
 
+def test_target_from_a_record_hand_pose():
+    from synmandex_data.records import HandPose
+
+    world_from_object = np.eye(4)
+    world_from_object[:3, 3] = (0.0, -0.1, 0.05)
+    pose = HandPose("right", position=(0.0, -0.1, 0.1), quaternion=(0.0, 0.0, 1.0, 0.0), joints=np.zeros(12))
+    tg = HandTarget.from_hand_pose(pose, world_from_object)
+    np.testing.assert_allclose(tg.world_from_root[:3, 3], (0.0, -0.2, 0.15), atol=1e-12)
+    np.testing.assert_allclose(tg.world_from_root[:3, :3], np.diag([-1.0, 1.0, -1.0]), atol=1e-12)  # pi about y
+    assert tg.side == "right" and tg.joints.shape == (12,)
+
+
 def test_bad_inputs_are_named():
     good = palm_down("right", 0.0, -0.2, 0.2)
     with pytest.raises(IKError, match="side"):
@@ -200,3 +212,41 @@ def test_solution_record_round_trips_to_plain_types():
     d = sol.to_dict()
     assert isinstance(sol, IKSolution) and d["failure"] is None and len(d["q"]) == 36
     assert set(d["clearances"]) >= {"arm_table", "hand_table", "left_right", "self", "arm_object"}
+
+
+def test_objective_gradient_matches_finite_differences():
+    """The refine stage chains point derivatives with analytic Jacobians: check against central
+    differences of its own energy, with every term active (drift, collision, object, keypoints, pinch)."""
+    import synmandex_data.execute.ik as ik
+
+    cfg = IKConfig(variant="full", collision_buffer=0.05, max_wrist_pos_drift=0.002, max_wrist_rot_drift=0.02)
+    robot = ik._robot("cpu", torch.float64, False)
+    home = robot.t(arm_home_pose())
+    targets = []
+    for side, y in (("left", 0.1), ("right", -0.1)):
+        pose = palm_down(side, 0.0, y, 0.1)
+        joints = hand_spec(side).open_pose_vector() + 0.2
+        hk = HandKinematics(hand_spec(side), dtype=torch.float64, surface_points_per_link=0)
+        kp = hk.keypoints(torch.as_tensor(joints)[None], torch.as_tensor(pose)[None])[0].numpy()
+        kp[8] = kp[4] + 0.01  # index tip 1.7 cm from the thumb tip: a preserved pinch pair
+        targets.append(HandTarget(side, pose, joints, kp))
+    obj = np.random.default_rng(0).normal(scale=0.05, size=(100, 3)) + np.array([0.0, 0.0, 0.05])
+    b = ik._build_batch(robot, [targets], home, ik._object_tensor(obj, 1, cfg, robot), cfg)
+    assert b.pinch_mask.any()
+    gen = torch.Generator().manual_seed(0)
+    q = b.q_fixed.clone()
+    for side in ("left", "right"):
+        q[0, ARM[side]] = torch.as_tensor(ua.solve(ua.UR5eGeometry.from_spec(side), targets[0 if side == "left" else 1]
+                                                   .world_from_root)[0][0][0])
+    q = torch.where(b.free, q + 0.05 * torch.randn(q.shape, generator=gen, dtype=torch.float64), q)
+    model = robot.model.restricted(robot.model.spheres(q), b.obj, within=0.2)
+    objective, rows = ik._objective(robot, model, b, home, cfg), torch.zeros(1, dtype=torch.long)
+    evaluate = lambda x: objective(x, rows)  # noqa: E731
+    energy, grad, _ = evaluate(q)
+    assert energy.item() > 0
+    step = 1e-5  # the drift energy is ~1e3 here: smaller steps drown in its rounding
+    for j in torch.nonzero(b.free[0]).squeeze(-1).tolist():
+        d = torch.zeros_like(q)
+        d[0, j] = step
+        fd = (evaluate(q + d)[0] - evaluate(q - d)[0]).item() / (2 * step)
+        assert fd == pytest.approx(grad[0, j].item(), rel=1e-4, abs=1e-5), j
