@@ -38,6 +38,7 @@ from __future__ import annotations
 import functools
 import itertools
 import time
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
@@ -101,8 +102,15 @@ class IKConfig:
     dtype: str = "float64"
 
     def __post_init__(self):
-        if isinstance(self.margins, dict):
-            self.margins = CollisionMargins.from_dict(self.margins)
+        if isinstance(self.margins, Mapping):  # also an OmegaConf DictConfig
+            self.margins = CollisionMargins.from_dict(dict(self.margins))
+        elif not isinstance(self.margins, CollisionMargins):
+            raise IKError(f"IKConfig: margins must be a CollisionMargins or a mapping, got {type(self.margins).__name__}")
+        positive = ("robust_delta", "max_wrist_pos_drift", "max_wrist_rot_drift", "reject_wrist_pos", "reject_wrist_rot",
+                    "reject_keypoint", "lambda_rot", "lm_damping")
+        for name in positive:
+            if not float(getattr(self, name)) > 0:
+                raise IKError(f"IKConfig: {name} must be > 0, got {getattr(self, name)!r}")
         checks = [(self.variant in VARIANTS, f"variant must be one of {VARIANTS}, got {self.variant!r}"),
                   (self.robust in ROBUST, f"robust must be one of {ROBUST}, got {self.robust!r}"),
                   (self.dtype in ("float32", "float64"), f"dtype must be float32 or float64, got {self.dtype!r}"),

@@ -181,6 +181,12 @@ def test_config_validation():
         IKConfig(variant="wrist")
     with pytest.raises(ValueError, match="arm_tabel"):
         IKConfig.from_dict({"margins": {"arm_tabel": 0.02}})
+    with pytest.raises(IKError, match="max_wrist_pos_drift"):
+        IKConfig(max_wrist_pos_drift=0.0)
+    from omegaconf import OmegaConf
+
+    hydra_like = OmegaConf.create({"ik": {"variant": "full", "margins": {"self": 0.0}}})
+    assert IKConfig.from_dict(dict(hydra_like.ik)).margins.self == 0.0
 
 
 def test_target_from_a_record_hand_pose():
