@@ -359,7 +359,7 @@ class ObjectTableEnv(BaseEnv):
     # ------------------------------------------------------------------------------------------ #
     def _get_obs_extra(self, info: dict):
         left, right = self._palm_poses()
-        obs = dict(left_palm_pose=left, right_palm_pose=right)
+        obs = dict(left_palm_pose=left, right_palm_pose=right, **self._task_obs())
         if self.obs_mode in ("state", "state_dict"):
             pose = self.obj.pose.raw_pose
             obs.update(
@@ -372,6 +372,10 @@ class ObjectTableEnv(BaseEnv):
             )
             obs.update(self._task_state_obs())
         return obs
+
+    def _task_obs(self) -> dict:
+        """Subclass hook: task conditioning extras of every obs mode (e.g. which hand releases)."""
+        return {}
 
     def _task_state_obs(self) -> dict:
         """Subclass hook: privileged task extras of ``state`` mode (e.g. a target position)."""
