@@ -22,10 +22,15 @@ Solver (all seeds of all keyframes in one tensor):
    :mod:`.ur5e_analytic`, random arm configurations in limits) run Levenberg-Marquardt on L_SE3 over
    the arm joints (arm-only FK, analytic geometric Jacobian). A 6-DoF arm lands on one of its <= 8
    IK branches, or the closest pose the limits allow.
-2. Refine stage: every seed is scored by L_SE3 + L_coll (hands at the grasp); the ``refine_top_k``
-   best distinct ones (max joint difference > dedupe_tol) run LM on the full objective. Gradients
-   come from point-level derivatives chained with analytic point Jacobians (no backward through FK);
-   the Gauss-Newton matrix is exact for the least-squares terms and rank-one for collision / drift.
+2. Refine stage: up to ``candidate_pool`` distinct wrist-stage solutions per keyframe (max joint
+   difference > dedupe_tol, best L_SE3 first) that reach the wrist within the rejection thresholds
+   (or the best one when none does) are scored by L_SE3 + L_coll (hands at the grasp); the
+   ``refine_top_k`` best run LM on the full objective, with the collision pairs restricted to those
+   within ``refine_within`` at the start (the final check uses all pairs). Gradients come from
+   point-level derivatives chained with analytic point Jacobians (no backward through FK); the
+   Gauss-Newton matrix is exact for the least-squares terms and rank-one for collision / drift.
+LM is per configuration (accept / reject, own damping); converged configurations stop being
+evaluated, so the cost falls as seeds converge.
 The solution is the valid candidate with the least objective; with none valid, the least-objective
 one with its failure. Rejection (thresholds in IKConfig): wrist error > reject_wrist_pos (1 cm) or
 reject_wrist_rot (5 deg) -- about the paper's Table 12 mean residual (0.9 cm / 3.4 deg) plus margin --,
@@ -374,21 +379,20 @@ def _seeds(robot: _Robot, b: _Batch, cfg: IKConfig, seeds: list[int]) -> tuple[t
     kinds[:, 0] = 0
     if not cfg.analytic_seeds:
         return q, kinds
-    tgt = b.tgt.cpu().double().numpy()
+    tgt, mask = b.tgt.cpu().double().numpy(), b.side_mask.cpu().numpy()
+    closed = {side: ur5e_analytic.solve(robot.geom[side], tgt[:, si]) for si, side in enumerate(SIDES)}  # all at once
+    q_np, fixed = q.cpu().double().numpy(), b.q_fixed.cpu().double().numpy()
     for i in range(n):
-        per_side = []
-        for si, side in enumerate(SIDES):
-            if b.side_mask[i, si]:
-                sol, ok = ur5e_analytic.solve(robot.geom[side], tgt[i, si])
-                per_side.append([(side, x) for x in sol[0][ok[0]]] or [(side, None)])
+        per_side = [[(side, x) for x in closed[side][0][i][closed[side][1][i]]] or [(side, None)]
+                    for si, side in enumerate(SIDES) if mask[i, si]]
         combos = [c for c in itertools.product(*per_side) if any(x is not None for _, x in c)][:s - 1]
         for k, combo in enumerate(combos, start=1):
-            q[i, k] = b.q_fixed[i]
+            q_np[i, k] = fixed[i]
             for side, x in combo:
                 if x is not None:
-                    q[i, k, ARM[side]] = robot.t(x)
+                    q_np[i, k, ARM[side]] = x
             kinds[i, k] = 1
-    return q, kinds
+    return robot.t(q_np), kinds
 
 
 def _lm(q, free, evaluate, iters: int, cfg: IKConfig, lo, hi, done_energy: float = 0.0):
