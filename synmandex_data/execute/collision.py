@@ -132,6 +132,8 @@ class RobotSphereModel:
         """A copy that checks only the spheres / pairs whose clearance is below ``within`` (m) in
         some configuration of ``centres`` (B, S, 3): cheap penalties for an optimizer that moves
         the spheres less than about ``within`` from there (validate with the full model)."""
+        if self.left_right_pairs is not None:
+            raise ValueError("restricted() needs the full model, not a restricted copy")
         with torch.no_grad():
             terms = self.clearance_terms(centres, object_points)
         near = {k: (v < within).flatten(1).any(0) for k, v in terms.items()}
@@ -183,7 +185,7 @@ class RobotSphereModel:
         """(B,) least clearance per check kind (m); kinds without terms are +inf."""
         terms = self.clearance_terms(centres, object_points)
         inf = torch.full((centres.shape[0],), float("inf"), dtype=centres.dtype, device=centres.device)
-        return {k: terms[k].flatten(1).amin(1) if k in terms and terms[k][0].numel() else inf for k in KINDS}
+        return {k: terms[k].flatten(1).amin(1) if k in terms and terms[k].flatten(1).shape[1] else inf for k in KINDS}
 
     def penalty(self, centres: torch.Tensor, object_points: torch.Tensor | None = None,
                 margins: CollisionMargins = CollisionMargins(), buffer: float = 0.0) -> torch.Tensor:
