@@ -76,10 +76,10 @@ class GenerateJob:
 
     def _grasps(self, asset, seed: int) -> tuple[list[RefinedGrasp], dict]:
         """Seeds by source, then refinement (or, for retarget_only, scoring the seeds as they are)."""
-        from synmandex_data.grasp.refine import RefineConfig, _cached_models, refine_object
+        from synmandex_data.grasp.refine import RefineConfig, cached_hand_models, refine_object
 
         rcfg = RefineConfig.from_dict({**self.refine, "hands": list(self.hands), "n_seeds": int(self.n_seeds)})
-        models = _cached_models(tuple(rcfg.hands), self.device)
+        models = cached_hand_models(tuple(rcfg.hands), self.device)
         t0 = time.perf_counter()
         seeds = None if self.source == "random" else self._prior_seeds(asset, seed)
         t_seed = time.perf_counter() - t0
@@ -93,13 +93,10 @@ class GenerateJob:
         return grasps, {"seed_s": t_seed, "refine_s": time.perf_counter() - t0}
 
     def _prior_seeds(self, asset, seed: int):
-        import json
-
-        from synmandex_data.human_prior.commands import SampleConfig, _cached_prior, sample_object
+        from synmandex_data.human_prior.commands import SampleConfig, cached_prior, sample_object
         from synmandex_data.retarget.commands import RetargetConfig, retarget_models, retarget_object
 
-        prior = _cached_prior(str(self.prior["checkpoint"]), json.dumps(self.prior.get("bps", {}), sort_keys=True),
-                              self.device)
+        prior = cached_prior(str(self.prior["checkpoint"]), dict(self.prior.get("bps") or {}), self.device)
         sides = sorted({h.split("_")[-1] for h in self.hands})
         scfg = SampleConfig.from_dict({k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps")}
                                       | {"n": int(self.n_seeds), "side": sides[0] if len(sides) == 1 else None})

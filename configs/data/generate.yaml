@@ -15,7 +15,7 @@ prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 
 execute:
   object_xy: [0.0, 0.0]   # where the object rests on the table (world, m)
   yaws: [0.0, 0.5236, 1.0472, 1.5708, 2.0944, 2.618, 3.1416, -2.618, -2.0944, -1.5708, -1.0472, -0.5236]  # candidate table yaws (rad)
-  ik_yaws: 3              # per grasp, IK tries the 3 yaws with the best reach prior, in that order, until one is valid
+  ik_yaws: 3              # per grasp, IK tries the 3 yaws ranked first by closed-form UR5e reachability + collision, until one is valid
   max_rollouts: 12        # statically admitted grasps executed per object, best G1 first (null: all)
   num_points: 2048        # synthetic point cloud per frame
   record: true

@@ -145,31 +145,3 @@ def make_keyframe(grasp: RefinedGrasp, rest_position, rest_quaternion, object_xy
                                         roles.get(pose.side, "grasp"))
     return Keyframe(grasp.provenance.object_id, world_from_object, float(yaw), dict(sorted(hands.items())), grasp)
 
-
-def _shoulder(side: str) -> np.ndarray:
-    from synmandex_envs.robots.bimanual import ARM_BASE_XYZ
-
-    return np.asarray(ARM_BASE_XYZ[side], dtype=np.float64) + np.array([0.0, 0.0, 0.1625])  # UR5e d1
-
-
-def reach_score(keyframe: Keyframe) -> float:
-    """A cheap reachability prior of a keyframe (lower is better), used only to ORDER table yaws
-    before IK decides: per hand, how much its approach direction points back toward its own arm's
-    shoulder (a palm facing its own robot is rarely reachable), plus, for two hands, how far the left
-    hand lies right of the right hand (crossed arms)."""
-    score = 0.0
-    for side, h in keyframe.hands.items():
-        out = h.world_from_root[:3, 3] - _shoulder(side)
-        out /= max(np.linalg.norm(out), 1e-9)
-        score += float(np.dot(h.approach_direction(), -out))
-    if len(keyframe.hands) == 2:
-        gap = keyframe.hands["left"].world_from_root[1, 3] - keyframe.hands["right"].world_from_root[1, 3]
-        score += 10.0 * max(0.0, -gap)
-    return score
-
-
-def yaw_order(grasp: RefinedGrasp, rest_position, rest_quaternion, yaws, object_xy=(0.0, 0.0)) -> list[float]:
-    """``yaws`` (rad) sorted by :func:`reach_score` of the grasp's keyframe at each (stable sort)."""
-    scored = [(reach_score(make_keyframe(grasp, rest_position, rest_quaternion, object_xy, y)), i, float(y))
-              for i, y in enumerate(yaws)]
-    return [y for _, _, y in sorted(scored)]

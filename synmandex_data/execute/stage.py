@@ -1,7 +1,7 @@
 """The execution stage of one object: refined grasps -> keyframes -> IK -> phase plans -> rollouts.
 
-For the statically admitted grasps (best G1 first, at most ``max_rollouts``) and each table yaw in
-``yaws``: keyframe (object at its rest pose on the table, hands in the world), one batched IK solve
+For the statically admitted grasps (best G1 first, at most ``max_rollouts``) and the ``ik_yaws``
+table yaws of ``yaws`` that an exact closed-form wrist-reachability check ranks first: keyframe (object at its rest pose on the table, hands in the world), one batched IK solve
 over every (grasp, yaw) pair, the first yaw with a valid solution kept per grasp; then the
 pre-grasp (back-off along the approach, fingers open) and the lift (``lift_height`` up) by short
 straight-line moves from the grasp solution (:mod:`.cartesian`), the approach from home planned
@@ -23,7 +23,7 @@ import torch
 from synmandex_data.records import FailureReason, RefinedGrasp
 
 from .cartesian import straight_move
-from .keyframes import Keyframe, make_keyframe, yaw_order
+from .keyframes import Keyframe, make_keyframe
 from .phases import PhaseConfig, build_plan, hand_slices
 from .rollout import AdmissionConfig, Rollout, RolloutRunner
 
@@ -81,15 +81,35 @@ class ExecutedCandidate:
     timings: dict = field(default_factory=dict)
 
 
-def world_points(asset, keyframe_world_from_object: np.ndarray, n: int, seed: int) -> np.ndarray:
-    """(n, 3) object surface points in the world at the keyframe's object pose (m)."""
+_POINTS: dict = {}
+
+
+def _object_points(asset, n: int, seed: int) -> np.ndarray:
+    """(n, 3) points spread evenly on the object's surface, object frame (m); cached per object."""
+    key = (asset.object_id, str(asset.mesh_path), n, seed)
+    if key not in _POINTS:
+        if len(_POINTS) > 16:
+            _POINTS.clear()
+        _POINTS[key] = _sample_surface(asset, n, seed)
+    return _POINTS[key]
+
+
+def _sample_surface(asset, n: int, seed: int) -> np.ndarray:
     import trimesh
 
-    pts, _ = trimesh.sample.sample_surface_even(asset.mesh, n, seed=seed) if n else (np.zeros((0, 3)), None)
-    if len(pts) < n:
-        pts = np.asarray(asset.mesh.sample(n, seed=seed)) if hasattr(asset.mesh, "sample") else pts
-    pts = np.asarray(pts, dtype=np.float64)
-    return pts @ keyframe_world_from_object[:3, :3].T + keyframe_world_from_object[:3, 3]
+    if n <= 0:
+        return np.zeros((0, 3))
+    pts, _ = trimesh.sample.sample_surface_even(asset.mesh, n, seed=seed)
+    if len(pts) < n:  # sample_surface_even may return fewer: top up with plain area sampling
+        extra, _ = trimesh.sample.sample_surface(asset.mesh, n - len(pts), seed=seed)
+        pts = np.concatenate([pts, extra])
+    return np.asarray(pts, dtype=np.float64)
+
+
+def world_points(asset, world_from_object: np.ndarray, n: int, seed: int) -> np.ndarray:
+    """(n, 3) object surface points in the world at the keyframe's object pose (m)."""
+    pts = _object_points(asset, int(n), int(seed))
+    return pts @ world_from_object[:3, :3].T + world_from_object[:3, 3]
 
 
 def select_for_execution(grasps: list[RefinedGrasp], max_rollouts: int | None) -> list[int]:
@@ -118,6 +138,7 @@ class ObjectExecutor:
         self.home = arm_home_pose()
         self.open_hands = {s: hand_spec(s).open_pose_vector() for s in ("left", "right")}
         self.collision = RobotSphereModel(device=device)
+        self._geometry: dict = {}
         self.limits = torch.stack([self.collision.kin.lower, self.collision.kin.upper], 1).cpu().numpy().astype(np.float64)
         self.runner = RolloutRunner(asset.object_id, object_dir, record=cfg.record, num_points=cfg.num_points,
                                     object_xy=cfg.object_xy, admission=AdmissionConfig.from_dict(dict(cfg.admission)),
@@ -134,8 +155,7 @@ class ObjectExecutor:
         from .ik import HandTarget, solve_ik_batch
 
         rest = self.asset.rest_pose
-        orders = [yaw_order(g, rest.position, rest.quaternion, self.cfg.yaws, self.cfg.object_xy)[: self.cfg.ik_yaws]
-                  for g in grasps]
+        orders = [self.yaw_order(g, seed)[: self.cfg.ik_yaws] for g in grasps]
         out: list[tuple[Keyframe, Any] | None] = [None] * len(grasps)
         todo = list(range(len(grasps)))
         for k in range(int(self.cfg.ik_yaws)):
@@ -146,14 +166,44 @@ class ObjectExecutor:
                    for i in todo]
             targets = [[HandTarget(s, h.world_from_root, h.joints) for s, h in kf.hands.items()] for kf in kfs]
             points = [world_points(self.asset, kf.world_from_object, self.cfg.object_points, seed) for kf in kfs]
+            seeds = [int(seed) + 7919 * int(grasps[i].provenance.seed_index) + k for i in todo]
             sols = solve_ik_batch(targets, object_points=points, cfg=self.ik_cfg, device=self.device,
-                                  home_q=self.home, seed=seed)
+                                  home_q=self.home, seed=seeds)
             for i, kf, sol in zip(todo, kfs, sols):
                 if out[i] is not None:
                     sol.seconds += out[i][1].seconds  # IK time of this grasp over all yaws tried
                 out[i] = (kf, sol)
             todo = [i for i, sol in zip(todo, sols) if sol.failure is not None]
         return out
+
+    def yaw_order(self, grasp: RefinedGrasp, seed: int) -> list[float]:
+        """The table yaws of ``cfg.yaws`` ordered by an exact wrist-reachability prefilter: per yaw
+        and hand, the closed-form UR5e IK branches (:mod:`.ur5e_analytic`) inside the joint limits
+        whose configuration (hand at the grasp, other arm home) passes the sphere collision check;
+        yaws where every hand has such a branch come first, then by how far (rad, max over joints)
+        the nearest such branch is from home. IK then decides on the first ``ik_yaws``."""
+        from . import ur5e_analytic
+
+        rest = self.asset.rest_pose
+        kfs = [make_keyframe(grasp, rest.position, rest.quaternion, self.cfg.object_xy, y) for y in self.cfg.yaws]
+        worst = np.zeros(len(kfs))
+        for side in kfs[0].hands:
+            if side not in self._geometry:
+                self._geometry[side] = ur5e_analytic.UR5eGeometry.from_spec(side)
+            q, valid = ur5e_analytic.solve(self._geometry[side], np.stack([kf.hands[side].world_from_root for kf in kfs]))
+            arm, hand = hand_slices(side)
+            full = np.repeat(self.home[None, None], len(kfs), 0).repeat(8, 1)
+            full[:, :, arm] = q
+            full[:, :, hand] = np.stack([kf.hands[side].joints for kf in kfs])[:, None]
+            ok = valid.copy()
+            for k, kf in enumerate(kfs):  # the object moves with the yaw: one collision batch per yaw
+                if ok[k].any():
+                    pts = world_points(self.asset, kf.world_from_object, min(self.cfg.object_points, 128), seed)
+                    ok[k] &= self.collision.is_collision_free(full[k], pts, self.ik_cfg.margins)
+            dist = np.where(ok, np.abs(q - self.home[arm]).max(-1), np.inf).min(1)
+            worst = np.maximum(worst, dist)
+        order = sorted(range(len(kfs)), key=lambda k: (worst[k], k))
+        return [float(self.cfg.yaws[k]) for k in order]
 
     # ------------------------------------------------------------------ one candidate
     def execute(self, grasp: RefinedGrasp, keyframe: Keyframe, sol, seed: int) -> ExecutedCandidate:
