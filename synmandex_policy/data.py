@@ -22,6 +22,7 @@ from synmandex_policy.model import ACTION_KEY, PAD_KEY, POINTS_KEY, SEGMENT_KEY,
 
 SCHEMA_VERSION = "synmandex-dataset/1"
 INFO_RELPATH = Path("meta") / "synmandex" / "info.json"
+EPISODES_RELPATH = Path("meta") / "synmandex" / "episodes.jsonl"
 BATCH_KEYS = (STATE_KEY, ACTION_KEY, PAD_KEY, POINTS_KEY, SEGMENT_KEY)
 
 
@@ -69,10 +70,23 @@ class DatasetInfo:
 
 
 def read_dataset_info(root: str | Path) -> DatasetInfo:
-    """Read and validate ``<root>/meta/synmandex/info.json``.
+    """Read and validate ``<root>/meta/synmandex/info.json`` (raises :class:`DatasetMismatchError`).
 
-    (Kept small so it can defer to ``synmandex_data.dataset.check_dataset`` once that exists.)
+    Uses the dataset layer's ``synmandex_data.dataset.check_dataset`` (side tables, LeRobot info,
+    feature dtypes and shapes, counts) when that package is importable; otherwise checks the side info
+    alone, so a user holding only a downloaded dataset and this package can still train.
     """
+    try:
+        from synmandex_data.dataset import DatasetError, check_dataset
+    except ImportError:
+        check_dataset = None
+    if check_dataset is not None:
+        try:
+            full = check_dataset(root)
+        except DatasetError as err:
+            raise DatasetMismatchError(str(err)) from err
+        return DatasetInfo(full.schema_version, float(full.fps), int(full.num_points), list(full.joint_names),
+                           np.asarray(full.joint_limits, dtype=np.float64), {"raw": full.raw})
     path = Path(root) / INFO_RELPATH
     if not path.is_file():
         raise DatasetMismatchError(f"{root}: not a SynManDex dataset (no {INFO_RELPATH})")
@@ -81,6 +95,20 @@ def read_dataset_info(root: str | Path) -> DatasetInfo:
     except json.JSONDecodeError as err:
         raise DatasetMismatchError(f"{path}: not valid JSON ({err})") from err
     return DatasetInfo.from_dict(data, source=str(path))
+
+
+def read_episode_objects(root: str | Path) -> list[str]:
+    """Object id of every episode, in episode-index order, from ``meta/synmandex/episodes.jsonl``."""
+    path = Path(root) / EPISODES_RELPATH
+    if not path.is_file():
+        raise DatasetMismatchError(f"{root}: no {EPISODES_RELPATH} (per-episode object ids)")
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    if [r.get("episode_index") for r in rows] != list(range(len(rows))):
+        raise DatasetMismatchError(f"{path}: rows are not in episode-index order 0..{len(rows) - 1}")
+    missing = [r["episode_index"] for r in rows if not r.get("object_id")]
+    if missing:
+        raise DatasetMismatchError(f"{path}: episodes {missing[:5]} have no object_id")
+    return [str(r["object_id"]) for r in rows]
 
 
 def check_compatible(expected: DatasetInfo, found: DatasetInfo, what: str = "dataset") -> None:
@@ -163,6 +191,48 @@ def stats_arrays(ds, max_point_frames: int = 256, seed: int = 0) -> tuple[np.nda
     pick = np.sort(rng.choice(n, size=min(n, max_point_frames), replace=False))
     clouds = _column(table.select_columns([POINTS_KEY])[pick.tolist()], POINTS_KEY).astype(np.float32)
     return states.astype(np.float32), actions.astype(np.float32), clouds
+
+
+class InMemoryChunks(torch.utils.data.Dataset):
+    """The policy's columns of a LeRobot dataset held in memory, with the same ``H``-step action chunks.
+
+    Reads the Arrow table that ``ledataset`` loaded (points kept in their stored dtype, e.g. float16)
+    once, then serves samples by index arithmetic: the chunk of frame ``t`` is ``a[t : t + H]`` with
+    steps past the episode's last frame repeating that frame and flagged in ``action_is_pad``,
+    exactly as ``delta_timestamps`` does (a test compares the two). ~100x cheaper per sample than
+    ``LeRobotDataset.__getitem__`` on these machines.
+    """
+
+    def __init__(self, ds, horizon: int):
+        table = ds.hf_dataset.with_format("arrow")
+        cols = table.select_columns([STATE_KEY, ACTION_KEY, SEGMENT_KEY, "episode_index"])[:]
+        self.state = torch.from_numpy(_column(cols, STATE_KEY).astype(np.float32, copy=True))
+        self.action = torch.from_numpy(_column(cols, ACTION_KEY).astype(np.float32, copy=True))
+        self.segment = torch.from_numpy(_column(cols, SEGMENT_KEY).astype(np.uint8, copy=True))
+        self.points = torch.from_numpy(np.array(_column(table.select_columns([POINTS_KEY])[:], POINTS_KEY), copy=True))
+        episode = _column(cols, "episode_index").astype(np.int64).reshape(-1)
+        # last row of each frame's episode (rows of one episode are contiguous in a LeRobot table)
+        last = np.empty(len(episode), dtype=np.int64)
+        ends = np.r_[np.nonzero(np.diff(episode))[0], len(episode) - 1]
+        starts = np.r_[0, ends[:-1] + 1]
+        for a, b in zip(starts, ends):
+            last[a : b + 1] = b
+        self.last = torch.from_numpy(last)
+        self.horizon = int(horizon)
+        self.offsets = torch.arange(self.horizon)
+
+    def __len__(self) -> int:
+        return len(self.state)
+
+    def nbytes(self) -> int:
+        return sum(t.element_size() * t.numel() for t in (self.state, self.action, self.segment, self.points))
+
+    def __getitem__(self, i: int) -> dict[str, torch.Tensor]:
+        idx = i + self.offsets
+        pad = idx > self.last[i]
+        idx = torch.minimum(idx, self.last[i])
+        return {STATE_KEY: self.state[i], ACTION_KEY: self.action[idx], PAD_KEY: pad,
+                POINTS_KEY: self.points[i], SEGMENT_KEY: self.segment[i]}
 
 
 def collate(samples: list[dict]) -> dict[str, torch.Tensor]:

@@ -100,8 +100,10 @@ class ChunkPolicy(nn.Module):
             if pad is not None:
                 err = err.masked_fill(pad, 0.0)
             l2 = err.sum() / valid.clamp(min=1)
-        return nll.mean(), {"nll": float(nll.mean()), "nll_per_step": float(nll.sum() / valid.clamp(min=1)),
-                            "l2_rad": float(l2)}
+            nll_d = nll.detach()
+            figures = {"nll": float(nll_d.mean()), "nll_per_step": float(nll_d.sum() / valid.clamp(min=1)),
+                       "l2_rad": float(l2)}
+        return nll.mean(), figures
 
     @torch.no_grad()
     def predict_chunk(self, batch: dict, mode: str = "mode", generator: torch.Generator | None = None) -> torch.Tensor:

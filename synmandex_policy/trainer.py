@@ -23,7 +23,8 @@ from torch.utils.data import DataLoader, DistributedSampler, RandomSampler
 
 from synmandex_policy.checkpoint import read_checkpoint, save_checkpoint
 from synmandex_policy.config import PolicyConfig
-from synmandex_policy.data import DatasetInfo, check_compatible, collate, open_dataset, stats_arrays
+from synmandex_policy.data import (DatasetInfo, InMemoryChunks, check_compatible, collate, open_dataset,
+                                   stats_arrays)
 from synmandex_policy.model import ChunkPolicy
 from synmandex_policy.processor import compute_stats
 from synmandex_policy.tracking import LossLog, RunLogger
@@ -57,9 +58,13 @@ class TrainConfig:
     resume: bool = False
     max_steps: int | None = None
     """stop after this many optimizer steps (smoke runs); None = all epochs"""
+    loader: str = "memory"
+    """"memory": the policy's columns read once into RAM (:class:`InMemoryChunks`); "lerobot": per-sample
+    ``LeRobotDataset.__getitem__`` (for datasets larger than RAM; ~20 ms per 2048-point sample here)"""
     stats_point_frames: int = 256
-    num_threads: int | None = None
-    """torch CPU threads (None: torch's default)"""
+    num_threads: int | str | None = "auto"
+    """torch CPU threads: an int, None (torch's default) or "auto" (half the cores: on 2 shared cores one
+    thread measured 10x faster per step than two, whose OpenMP barriers stall under contention)"""
     progress: bool = True
     wandb_mode: str = "disabled"
     wandb_project: str = "synmandex-policy"
@@ -115,6 +120,13 @@ def _init_distributed(device_name: str) -> tuple[_Dist, torch.device]:
     return d, device
 
 
+def _set_threads(num_threads: int | str | None, device: torch.device) -> None:
+    if num_threads is None or device.type != "cpu":
+        return
+    n = max(1, (os.cpu_count() or 2) // 2) if num_threads == "auto" else int(num_threads)
+    torch.set_num_threads(n)
+
+
 def _param_checksum(model: nn.Module) -> torch.Tensor:
     return torch.stack([p.detach().double().sum() for p in model.parameters()]).sum().reshape(1)
 
@@ -163,19 +175,24 @@ def _resume(path: Path, policy: ChunkPolicy, info: DatasetInfo, optimizer, scale
 def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
     """Train ``policy_cfg`` on ``cfg.dataset_root``; returns where the last checkpoint is and the run's figures."""
     d, device = _init_distributed(cfg.device)
-    if cfg.num_threads:
-        torch.set_num_threads(int(cfg.num_threads))
+    _set_threads(cfg.num_threads, device)
     torch.manual_seed(cfg.seed + d.rank)
     out = Path(cfg.out_dir).resolve()
     ckpt_dir = out / "checkpoints"
     ds, info = open_dataset(cfg.dataset_root, policy_cfg.horizon, cfg.repo_id, cfg.episodes)
     policy = build_policy(policy_cfg, ds, info, cfg).to(device)
+    if cfg.loader == "memory":
+        ds = InMemoryChunks(ds, policy_cfg.horizon)
+    elif cfg.loader != "lerobot":
+        raise TrainingError(f"loader must be 'memory' or 'lerobot', got {cfg.loader!r}")
     optimizer = torch.optim.AdamW(policy.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     use_amp = bool(cfg.amp) and device.type == "cuda"
     amp_dtype = {"bfloat16": torch.bfloat16, "float16": torch.float16}[cfg.amp_dtype]
     scaler = torch.amp.GradScaler("cuda") if use_amp and amp_dtype == torch.float16 else None
     state = {"epoch": 0, "step": 0, "history": [], "step_losses": []}
     last = ckpt_dir / "last.pt"
+    if last.is_file() and not cfg.resume:
+        raise TrainingError(f"{last} exists: pass resume=True to continue that run, or choose another out_dir")
     if cfg.resume and last.is_file():
         state.update(_resume(last, policy, info, optimizer, scaler))
     model: nn.Module = _LossModule(policy)
@@ -204,7 +221,7 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
             with torch.autocast(device.type, dtype=amp_dtype, enabled=use_amp):
                 loss, figures = model(batch)
             if not torch.isfinite(loss):
-                raise TrainingError(f"non-finite loss {float(loss)} at epoch {epoch + 1}, step {step + 1}")
+                raise TrainingError(f"non-finite loss {float(loss.detach())} at epoch {epoch + 1}, step {step + 1}")
             optimizer.zero_grad(set_to_none=True)
             if scaler is not None:
                 scaler.scale(loss).backward()
@@ -219,10 +236,10 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
             step += 1
             n = len(batch["action"])
             samples += n * d.world
-            epoch_sum += float(loss) * n
+            epoch_sum += float(loss.detach()) * n
             epoch_n += n
-            losses.add_step(float(loss))
-            logger.log({"loss": float(loss), "grad_norm": float(grad_norm), **figures}, step)
+            losses.add_step(float(loss.detach()))
+            logger.log({"loss": float(loss.detach()), "grad_norm": float(grad_norm), **figures}, step)
             if cfg.max_steps is not None and step >= cfg.max_steps:
                 stop = True
                 break

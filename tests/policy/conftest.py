@@ -39,40 +39,53 @@ def toy_episode(rng: np.random.Generator, frames: int, num_points: int) -> dict[
         clouds.append(np.concatenate([table, obj, robot]))
         segs.append(np.r_[np.zeros(n_table), np.ones(n_obj), np.full(n_robot, 2)])
     return {"state": states.astype(np.float32), "action": actions.astype(np.float32),
-            "cloud": np.asarray(clouds, dtype=np.float16), "segment": np.asarray(segs, dtype=np.uint8)}
+            "cloud": np.asarray(clouds, dtype=np.float32), "segment": np.asarray(segs, dtype=np.uint8)}
 
 
 def write_toy_dataset(root: Path, episodes: int = 4, frames: int = 24, num_points: int = 128, seed: int = 0,
                       info_overrides: dict | None = None, joint_names: list[str] | None = None,
-                      joint_limits: np.ndarray | None = None) -> Path:
-    """Write a toy dataset with the SynManDex schema at ``root`` (must not exist) and return ``root``."""
+                      joint_limits: np.ndarray | None = None, object_ids: list[str] | None = None) -> Path:
+    """Write a toy dataset with the SynManDex schema at ``root`` (must not exist) and return ``root``.
+
+    The LeRobot part goes through ``ledataset``; the side tables (``meta/synmandex/info.json`` with the
+    keys ``synmandex_data.dataset.check_dataset`` requires, and ``episodes.jsonl`` with one object id
+    per episode) are written here. ``info_overrides`` replaces info.json keys (to build bad datasets).
+    """
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     from ledataset.datasets.lerobot_dataset import LeRobotDataset
 
     features = {
         "observation.state": {"dtype": "float32", "shape": (JOINTS,), "names": None},
         "action": {"dtype": "float32", "shape": (JOINTS,), "names": None},
-        "observation.pointcloud": {"dtype": "float16", "shape": (num_points, 3), "names": None},
+        "observation.pointcloud": {"dtype": "float32", "shape": (num_points, 3), "names": ["point", "xyz"]},
         "observation.pointcloud_segment": {"dtype": "uint8", "shape": (num_points,), "names": None},
         "phase": {"dtype": "int64", "shape": (1,), "names": None},
     }
-    ds = LeRobotDataset.create(f"test/{root.name}", fps=FPS, features=features, root=root, use_videos=False)
+    repo_id = f"test/{root.name}"
+    ds = LeRobotDataset.create(repo_id, fps=FPS, features=features, root=root, use_videos=False)
     rng = np.random.default_rng(seed)
-    for _ in range(episodes):
+    object_ids = object_ids or [f"toy_{i:03d}" for i in range(episodes)]
+    rows = []
+    for e in range(episodes):
         ep = toy_episode(rng, frames, num_points)
         for k in range(frames):
             ds.add_frame({"observation.state": ep["state"][k], "action": ep["action"][k],
                           "observation.pointcloud": ep["cloud"][k], "observation.pointcloud_segment": ep["segment"][k],
                           "phase": np.array([min(3, 4 * k // frames)], dtype=np.int64), "task": "lift the object"})
         ds.save_episode()
+        rows.append({"episode_index": e, "object_id": object_ids[e % len(object_ids)], "split": "train",
+                     "num_frames": frames, "dataset_from_index": e * frames, "dataset_to_index": (e + 1) * frames})
     ds.finalize()
     limits = joint_limits if joint_limits is not None else np.tile([-2.0, 2.0], (JOINTS, 1))
-    info = {"schema_version": SCHEMA, "fps": FPS, "num_points": num_points,
+    info = {"schema_version": SCHEMA, "repo_id": repo_id, "fps": FPS, "num_points": num_points,
+            "num_episodes": episodes, "num_frames": episodes * frames, "tasks": ["lift the object"],
             "joint_names": joint_names or [f"joint_{i:02d}" for i in range(JOINTS)],
-            "joint_limits": np.asarray(limits).tolist()}
+            "joint_limits": np.asarray(limits).tolist(), "segment_names": ["table", "object", "robot"],
+            "phase_names": ["approach", "pregrasp", "close", "squeeze", "lift", "hold"]}
     info.update(info_overrides or {})
     side = root / "meta" / "synmandex"
     side.mkdir(parents=True, exist_ok=True)
+    (side / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     (side / "info.json").write_text(json.dumps(info))
     return root
 

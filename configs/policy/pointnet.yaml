@@ -1,0 +1,21 @@
+# Full point-cloud chunk policy (paper Sec. 3.3, App. J, Table 14): scene + robot points,
+# PointNet++ set abstraction, H action queries with one-way attention, truncated-normal head.
+# Units: metres for radii (the encoder sees metric, centred world-frame points), rad for actions.
+type: pointnet
+horizon: 16
+action_dim: 36
+state_dim: 36
+num_points: 2048          # points the encoder consumes (the dataset's clouds are resampled to this)
+use_robot_points: true
+readout: queries
+use_state: false          # true: add the 36-D joint state as one extra token (the paper uses points only)
+d_model: 128
+levels:                   # set-abstraction levels: FPS centres, ball radius (m), neighbours, shared MLP
+  - {npoint: 256, radius: 0.06, nsample: 16, mlp: [32, 32, 64]}
+  - {npoint: 64, radius: 0.15, nsample: 16, mlp: [64, 64, 128]}
+fps_backend: auto         # auto: fpsample on CPU tensors when installed, torch otherwise (always torch on CUDA)
+readout_layers: 2
+num_heads: 4
+pooled_hidden: 512        # used by the pooled variant only
+min_scale: 0.01           # floor of the predicted sigma, in units of the training actions' std
+action_std_floor: 0.05    # rad: joints that barely move are normalized by at least this std

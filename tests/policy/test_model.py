@@ -1,0 +1,142 @@
+"""Policy variants, registry, processor (normalization, point selection), and the segment-id contract."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from synmandex_policy.config import POLICY_CONFIGS, PolicyConfigError, config_from_dict, make_config
+from synmandex_policy.model import ChunkPolicy
+from synmandex_policy.processor import SEGMENT_IDS, NormalizationStats, compute_stats, select_points
+
+
+def toy_stats(num_points: int = 128) -> NormalizationStats:
+    rng = np.random.default_rng(0)
+    limits = np.tile([-2.0, 2.0], (36, 1))
+    return compute_stats(rng.normal(size=(50, 36)) * 0.3, rng.normal(size=(50, 36)) * 0.3,
+                         rng.uniform(-0.5, 0.5, size=(5, num_points, 3)), limits)
+
+
+def toy_batch(b: int = 2, n: int = 128, seed: int = 0) -> dict:
+    g = torch.Generator().manual_seed(seed)
+    seg = torch.tensor([0] * (n // 4) + [1] * (n // 2) + [2] * (n - n // 4 - n // 2)).expand(b, n).clone()
+    return {"observation.pointcloud": torch.rand(b, n, 3, generator=g) - 0.5, "observation.pointcloud_segment": seg,
+            "observation.state": torch.randn(b, 36, generator=g) * 0.3}
+
+
+def test_registry_has_the_three_variants():
+    assert {"pointnet", "scene_only", "pooled"} <= set(POLICY_CONFIGS)
+    assert make_config("scene_only").use_robot_points is False
+    assert make_config("pooled").readout == "pooled"
+    assert make_config("pointnet").horizon == 16 and make_config("pointnet").num_points == 2048
+    with pytest.raises(PolicyConfigError, match="unknown policy"):
+        make_config("transformer9000")
+    with pytest.raises(PolicyConfigError, match="no field"):
+        make_config("pointnet", hidden_size=3)
+    with pytest.raises(PolicyConfigError, match="readout"):
+        make_config("pointnet", readout="lstm")
+
+
+def test_config_round_trip(tiny_policy):
+    cfg = make_config("pooled", **tiny_policy)
+    again = config_from_dict(cfg.to_dict())
+    assert again == cfg and type(again) is type(cfg)
+
+
+def test_segment_ids_mirror_the_env_enum():
+    from synmandex_envs.observations import Segment
+
+    assert SEGMENT_IDS == {s.name: int(s) for s in Segment}
+
+
+@pytest.mark.parametrize("name", ["pointnet", "scene_only", "pooled"])
+def test_variants_predict_bounded_chunks(name, tiny_policy):
+    torch.manual_seed(0)
+    policy = ChunkPolicy(make_config(name, **tiny_policy), toy_stats()).eval()
+    batch = toy_batch()
+    loc, scale = policy(batch)
+    assert loc.shape == scale.shape == (2, 16, 36) and bool((scale > 0).all())
+    for mode in ("mode", "mean", "sample"):
+        a = policy.predict_chunk(batch, mode=mode)
+        assert a.shape == (2, 16, 36)
+        assert bool((a >= -2.0).all() and (a <= 2.0).all())
+    # the zero-initialized head starts at the mean training action
+    torch.testing.assert_close(policy.predict_chunk(batch)[0, 0], policy.normalizer.action_mean, rtol=0, atol=1e-5)
+
+
+def perturb_robot(batch: dict) -> dict:
+    out = {k: v.clone() for k, v in batch.items()}
+    robot = out["observation.pointcloud_segment"] == SEGMENT_IDS["ROBOT"]
+    out["observation.pointcloud"][robot] += 0.2
+    return out
+
+
+@pytest.mark.parametrize("name,sees_robot", [("pointnet", True), ("scene_only", False), ("pooled", True)])
+def test_scene_only_ignores_robot_points(name, sees_robot, tiny_policy):
+    torch.manual_seed(0)
+    policy = ChunkPolicy(make_config(name, **tiny_policy), toy_stats()).eval()
+    torch.nn.init.normal_(policy.head.weight, std=0.5)  # a non-trivial head, so outputs depend on the input
+    batch = toy_batch()
+    with torch.no_grad():
+        delta = (policy(batch)[0] - policy(perturb_robot(batch))[0]).abs().max()
+    assert (float(delta) > 1e-4) == sees_robot
+
+
+def test_select_points_keeps_and_resamples():
+    xyz = torch.arange(2 * 10 * 3, dtype=torch.float32).view(2, 10, 3)
+    seg = torch.tensor([[2, 0, 1, 2, 1, 0, 2, 2, 1, 0], [2] * 8 + [1, 0]])
+    out, oseg = select_points(xyz, seg, keep_robot=False, n_out=6)
+    assert out.shape == (2, 6, 3) and not bool((oseg == 2).any())
+    # cloud 0 keeps 6 points: exactly those, in order; cloud 1 keeps 2: repeated cyclically
+    assert out[0, :, 0].tolist() == xyz[0, [1, 2, 4, 5, 8, 9], 0].tolist()
+    assert out[1, :, 0].tolist() == xyz[1, [8, 9] * 3, 0].tolist()
+    full, fseg = select_points(xyz, seg, keep_robot=True, n_out=5)
+    assert full.shape == (2, 5, 3) and bool((fseg == 2).any())
+    shuffled, _ = select_points(xyz, seg, keep_robot=True, n_out=10, shuffle=True,
+                                generator=torch.Generator().manual_seed(0))
+    assert sorted(shuffled[0, :, 0].tolist()) == sorted(xyz[0, :, 0].tolist())
+    with pytest.raises(ValueError, match="no points left"):
+        select_points(xyz, torch.full((2, 10), 2), keep_robot=False, n_out=4)
+
+
+def test_normalizer_maps_limits_and_round_trips(tiny_policy):
+    stats = toy_stats()
+    policy = ChunkPolicy(make_config("pointnet", **tiny_policy), stats)
+    a = torch.randn(4, 36)
+    torch.testing.assert_close(policy.normalizer.unnorm_action(policy.normalizer.norm_action(a)), a)
+    low, high = policy.normalizer.action_bounds()
+    torch.testing.assert_close(policy.normalizer.unnorm_action(low), torch.full((36,), -2.0))
+    torch.testing.assert_close(policy.normalizer.unnorm_action(high), torch.full((36,), 2.0))
+    assert bool((policy.normalizer.action_std >= 0.05).all())
+
+
+def test_bad_inputs_name_the_key(tiny_policy):
+    policy = ChunkPolicy(make_config("pointnet", **tiny_policy), toy_stats()).eval()
+    batch = toy_batch()
+    with pytest.raises(ValueError, match="observation.pointcloud_segment"):
+        policy({**batch, "observation.pointcloud_segment": batch["observation.pointcloud_segment"][:, :5]})
+    with pytest.raises(ValueError, match="observation.pointcloud"):
+        policy({"observation.state": batch["observation.state"]})
+    state_policy = ChunkPolicy(make_config("pointnet", use_state=True, **tiny_policy), toy_stats()).eval()
+    with pytest.raises(ValueError, match="observation.state"):
+        state_policy({k: v for k, v in batch.items() if k != "observation.state"})
+    assert state_policy.predict_chunk(batch).shape == (2, 16, 36)
+
+
+def test_loss_masks_padding_and_backprops(tiny_policy):
+    torch.manual_seed(0)
+    policy = ChunkPolicy(make_config("pointnet", **tiny_policy), toy_stats()).train()
+    batch = toy_batch()
+    batch["action"] = torch.randn(2, 16, 36) * 0.3
+    batch["action_is_pad"] = torch.zeros(2, 16, dtype=torch.bool)
+    batch["action_is_pad"][1, 8:] = True
+    loss, figures = policy.loss(batch)
+    loss.backward()
+    assert torch.isfinite(loss) and set(figures) == {"nll", "nll_per_step", "l2_rad"}
+    assert all(p.grad is not None for p in policy.head.parameters())
+    policy.eval()
+    # padded steps do not move the loss
+    changed = {**batch, "action": batch["action"].clone()}
+    changed["action"][1, 8:] = 1.9
+    with torch.no_grad():
+        torch.testing.assert_close(policy.loss(batch)[0], policy.loss(changed)[0])
