@@ -19,7 +19,8 @@ lifted, for ``hold_steps`` consecutive steps.
 
 **Failure categories** (first violated): ``no_possession``, ``contact_lost``, ``slip``, ``no_transition``,
 ``not_released`` (the active hand still touches it), ``final_check_failed`` (not held lifted by the
-stabilizing hand), ``hold_incomplete``.
+stabilizing hand), ``hold_incomplete``. ``info["final_check"]``: the final lift check alone (the
+stabilizing hand holds it lifted, the active hand off it) at this step.
 """
 from __future__ import annotations
 
@@ -106,7 +107,7 @@ class InGraspEnv(ObjectTableEnv):
         ])
         return {"success": success, "failure": failure, "held_steps": held, "possessed": self.possessed.clone(),
                 "slip": self.max_slip.clone(), "active_contact_steps": self.active_steps.clone(),
-                "contact_lost": self.contact_lost.clone()}
+                "contact_lost": self.contact_lost.clone(), "final_check": final & ~touch_a}
 
     def _task_obs(self) -> dict:
         onehot = torch.zeros(self.num_envs, 2, device=self.device)

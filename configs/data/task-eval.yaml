@@ -1,0 +1,58 @@
+# python -m synmandex_data task-eval [key=value ...]
+# Task suite evaluation (paper Sec. 4.5, Tables 6-7, App. H.1): per object, one-hand grasps ->
+# IK at every table yaw -> trial keyframes (right-hand ones; two-hand pairs) -> grasp-and-lift in the
+# protocol's env -> possession -> scripted transition -> the env's success / first failure.
+# Resumable: <out_dir>/objects/<id>.json per finished object; summary.{json,md} pooled from all of them.
+defaults:
+  - refine@refine
+  - retarget@retarget
+  - _self_
+
+objects: {split: heldout, n_objects: 12, object_ids: null, object_dir: null}
+protocols: [handover_l2r, handover_r2l, pick_zone, pick_offhand, pick_bin, ingrasp]
+source: random            # keyframe source: random (Optimization-only) | human_prior | retarget_only
+n_seeds: 24               # one-hand candidates per hand and object
+trials_per_object: 2      # executable keyframes per protocol and object (best Q1 first)
+prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
+execute:
+  object_xy: [0.0, 0.0]
+  yaws: [0.0, 1.5708, 3.1416, -1.5708]
+  object_points: 512
+  dt: 0.05
+  ik: {variant: full, num_seeds: 64}
+  planner: {planner: RRTConnect, time_limit_s: 2.0, max_joint_vel: 1.0, max_joint_acc: 2.0, seed: 1}
+  phases: {pregrasp_offset: 0.06, pregrasp_open_fraction: 0.6, pregrasp_steps: 16, close_steps: 32,
+           squeeze_steps: 12, squeeze_delta: 0.2, lift_steps: 32, lift_height: 0.15, hold_steps: 16}
+  admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
+transition:
+  release_steps: 12
+  retract_distance: 0.08
+  retract_up: 0.03
+  retract_steps: 16
+  settle_steps: 24
+  receiver_squeeze: 0.1
+  squeeze_steps: 6
+  transport_steps: 40
+  place_clearance: 0.01
+  lower_steps: 24
+  push_direction: approach
+  push_distance: 0.02
+  push_steps: 16
+  push_hold_steps: 6
+env: {lift_height: 0.10, hold_steps: 10}             # every task env
+protocol_env:                                        # per protocol env kwargs
+  handover_l2r: {slip_threshold: 0.02}
+  handover_r2l: {slip_threshold: 0.02}
+  pick_zone: {target_xy: [0.05, -0.25], zone_radius: 0.06}
+  pick_offhand: {target_xy: [0.05, -0.25], zone_radius: 0.06}
+  pick_bin: {bin_xy: [0.05, -0.28], bin_inner: [0.2, 0.2], bin_height: 0.06, num_clutter: 3, clutter_split: heldout}
+  ingrasp: {slip_threshold: 0.02, transition_steps: 5}
+save_episodes: 1          # per protocol and object: plan + possession + transition rows for replays
+strips: 1                 # PNG strip per protocol (first saved episode) under <out_dir>/strips
+out_dir: outputs/task-eval
+seed: 0
+workers: 1
+executor: local
+threads: 1
+overwrite: false
+device: cpu

@@ -1,0 +1,288 @@
+"""``python -m synmandex_data task-eval``: the Table 6 / Table 7 analogues (paper Sec. 4.5, App. H.1).
+
+Per object (one job of :func:`synmandex_data.runner.run_objects`, resumable: ``<out_dir>/objects/<id>.json``):
+
+1. one-hand grasps of the right hand (and of the left, when a two-hand protocol runs) from ``source``
+   (``random`` = Optimization-only, ``human_prior``, ``retarget_only``: the generator's own seeding
+   and refinement), IK at every table yaw (:meth:`.trials.ObjectTrials.solve`);
+2. trial keyframes: right-hand ones for ``pick_zone`` / ``pick_bin`` (the latter re-solved with the
+   clutter as obstacles), two-hand pairs (:mod:`.pairing`) for the others; a trial is an EXECUTABLE
+   keyframe (IK valid, approach planned), at most ``trials_per_object`` per protocol, best Q1 first;
+3. each trial: grasp-and-lift in the protocol's env from the table -> keyframe valid (Eq. 8 lift,
+   two-hand possession where both hands grasp, transition reachable) -> the scripted transition from
+   the possession state -> the env's success / first violated condition.
+
+Then every object file is pooled into ``summary.json`` / ``summary.md``: per protocol trials, keyframe
+FC % (static force closure of the keyframe's hands), keyframe valid %, end-to-end success %, the main
+failure category, mean slip (cm, protocols that measure it) and final-check %.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from synmandex_data.records import RefinedGrasp
+
+from .protocols import PROTOCOLS, Protocol, TransitionConfig, get_protocol
+
+SIDE_HAND = {"left": "xhand_left", "right": "xhand_right"}
+
+
+class TaskEvalError(ValueError):
+    """A task-eval run that cannot start (unknown protocol, bad source)."""
+
+
+@dataclass
+class TaskEvalJob:
+    """The per-object job (picklable); config sections are plain dicts."""
+
+    out_dir: str
+    protocols: list[str]
+    source: str
+    n_seeds: int
+    trials_per_object: int
+    refine: dict
+    execute: dict
+    transition: dict = field(default_factory=dict)
+    env: dict = field(default_factory=dict)
+    protocol_env: dict = field(default_factory=dict)
+    prior: dict = field(default_factory=dict)
+    retarget: dict = field(default_factory=dict)
+    device: str = "cpu"
+    save_episodes: int = 1
+
+    def __post_init__(self):
+        for name in self.protocols:
+            get_protocol(name)
+        from synmandex_data.pipeline import GenerateJob
+
+        GenerateJob(out_dir=self.out_dir, source=self.source, hands=["xhand_right"], n_seeds=self.n_seeds,
+                    refine=self.refine, execute=self.execute, prior=self.prior, retarget=self.retarget)  # validates
+
+    def grasps(self, asset, side: str, seed: int) -> list[RefinedGrasp]:
+        """One hand's refined grasps from the generator's seeding + refinement (the ``generate`` path)."""
+        from synmandex_data.pipeline import GenerateJob
+
+        job = GenerateJob(out_dir=self.out_dir, source=self.source, hands=[SIDE_HAND[side]], n_seeds=self.n_seeds,
+                          refine=self.refine, execute=self.execute, prior=self.prior, retarget=self.retarget,
+                          device=self.device)
+        return job._grasps(asset, seed)[0]
+
+    def __call__(self, ref, seed: int) -> dict:
+        from synmandex_data.execute.stage import ExecuteConfig
+        from synmandex_data.runner import write_json
+
+        from .trials import ObjectTrials
+
+        t0 = time.perf_counter()
+        asset = ref.load()
+        protos = [get_protocol(p) for p in self.protocols]
+        trials = ObjectTrials(asset, ExecuteConfig.from_dict(self.execute), TransitionConfig.from_dict(self.transition),
+                              object_dir=ref.object_dir, device=self.device, env_kwargs=self.env)
+        rows, funnel = [], {}
+        try:
+            grasps = {"right": self.grasps(asset, "right", seed)}
+            if any(p.bimanual for p in protos):
+                grasps["left"] = self.grasps(asset, "left", seed)
+            runner = _Runner(self, trials, grasps, seed, Path(self.out_dir), asset.object_id)
+            rows = runner.run(protos)
+            funnel = runner.funnel
+        finally:
+            trials.close()
+        out = {"object_id": asset.object_id, "class_name": asset.class_name, "split": asset.split, "rows": rows,
+               "funnel": funnel, "seconds": time.perf_counter() - t0}
+        write_json(Path(self.out_dir) / "objects" / f"{asset.object_id}.json", out, indent=1)
+        return {"trials": len(rows), "seconds": out["seconds"]}
+
+
+class _Runner:
+    """One object's trials over the protocols (see the module docstring)."""
+
+    def __init__(self, job: TaskEvalJob, trials, grasps: dict[str, list[RefinedGrasp]], seed: int, out: Path,
+                 object_id: str):
+        self.job, self.trials, self.grasps, self.seed, self.out, self.object_id = job, trials, grasps, seed, out, object_id
+        self.funnel: dict[str, Any] = {f"{s}_grasps": len(g) for s, g in grasps.items()}
+        self.funnel.update({f"{s}_static_admitted": sum(x.failure is None for x in g) for s, g in grasps.items()})
+        self._solved: dict[str, Any] = {}
+
+    def env_kwargs(self, p: Protocol) -> Protocol:
+        extra = dict(self.job.protocol_env.get(p.name, {}))
+        return Protocol(p.name, p.suite, p.label, p.env_id, {**p.env_kwargs, **extra}, p.hands, p.build)
+
+    def solved(self, side: str, extra_points=None, key: str | None = None):
+        key = key or side
+        if key not in self._solved:
+            admitted = [g for g in self.grasps[side] if g.failure is None]
+            valid, failures = self.trials.solve(admitted, self.seed, extra_points)
+            self._solved[key] = (admitted, valid)
+            self.funnel[f"{key}_ik_valid_grasps"] = len({v.grasp_index for v in valid})
+            self.funnel[f"{key}_ik_failures"] = failures
+        return self._solved[key]
+
+    def candidates(self, p: Protocol, extra_points=None):
+        """(keyframe, solution, hand metrics) candidates of protocol ``p``, best first."""
+        from .pairing import pair_keyframes
+
+        if not p.bimanual:
+            key = "right_clutter" if extra_points is not None and len(extra_points) else "right"
+            admitted, valid = self.solved("right", extra_points, key)
+            seen, out = set(), []
+            for v in valid:
+                if v.grasp_index not in seen:
+                    seen.add(v.grasp_index)
+                    out.append((v.keyframe, v.sol, {"right": admitted[v.grasp_index].metrics}))
+            return out
+        if "pairs" not in self._solved:
+            left_g, left = self.solved("left")
+            right_g, right = self.solved("right")
+            pairs = pair_keyframes(left, right, left_g, right_g, self.trials.collision, self.trials.ik_cfg.margins,
+                                   lambda kf: self.trials._points(kf, self.seed, None), max_pairs=10_000)
+            self.funnel["compatible_pairs"] = len(pairs)
+            self._solved["pairs"] = [(kf, sol, {"left": left_g[kf.grasp.extras["paired_from"]["left"]].metrics,
+                                                "right": right_g[kf.grasp.extras["paired_from"]["right"]].metrics})
+                                     for kf, sol in pairs]
+        return self._solved["pairs"]
+
+    def run(self, protos: list[Protocol]) -> list[dict]:
+        rows, lifts = [], {}
+        for p in map(self.env_kwargs, protos):
+            extra = self.trials.scene_points(p, self.seed) if p.env_kwargs.get("protocol") == "bin_drop" else None
+            found = 0
+            for idx, (kf, sol, metrics) in enumerate(self.candidates(p, extra)):
+                if found >= self.job.trials_per_object:
+                    break
+                share = p.bimanual and idx in lifts  # two-hand lifts are shared by the two-hand protocols
+                if share:
+                    plan, lift = lifts[idx]
+                else:
+                    plan, failure, stage = self.trials.lift_plan(kf, sol, self.seed, extra)
+                    if plan is None:
+                        self.funnel[f"{p.name}_{stage}_{failure}"] = self.funnel.get(f"{p.name}_{stage}_{failure}", 0) + 1
+                        continue
+                    lift = self.trials.run_lift(p, kf, plan, self.seed)
+                    if p.bimanual:
+                        lifts[idx] = (plan, lift)
+                rows.append(self.trial_row(p, found, kf, metrics, lift))
+                found += 1
+        return rows
+
+    def trial_row(self, p: Protocol, k: int, kf, metrics: dict, lift) -> dict:
+        row = {"protocol": p.name, "object_id": self.object_id, "trial": k, "yaw": float(kf.object_yaw),
+               "hand_fc": {s: bool(getattr(m, "force_closure", False)) for s, m in metrics.items()},
+               "hand_q1": {s: float(getattr(m, "q1", 0.0)) for s, m in metrics.items()},
+               "lift_height": float(lift.max_lift), "keyframe_valid": bool(lift.valid),
+               "keyframe_failure": lift.failure, "stage": lift.stage, "success": False,
+               "failure": lift.failure or ""}
+        if not lift.valid:
+            return row
+        env = self.trials.envs.get(p.env_id, p.env_kwargs).unwrapped
+        t = self.trials.run_transition(p, lift, getattr(env, "target_xy", (0.0, 0.0)), self.seed)
+        if t.failure == "transition_unreachable":
+            row.update(keyframe_valid=False, keyframe_failure=t.failure, stage="transition_ik", failure=t.failure)
+            return row
+        row.update(success=t.success, failure=t.failure,
+                   info={k: v for k, v in t.info.items() if isinstance(v, (int, float, bool))})
+        if k < self.job.save_episodes:
+            self.save_episode(p, k, lift, t)
+        return row
+
+    def save_episode(self, p: Protocol, k: int, lift, t) -> None:
+        """The trial's lift plan, possession state and transition rows (for strips and replays)."""
+        from synmandex_envs.runtime import atomic_write
+
+        path = self.out / "episodes" / f"{self.object_id}__{p.name}__{k}.npz"
+        arrays = dict(lift_actions=lift.plan.actions, lift_phase=lift.plan.phase, transition_actions=t.actions,
+                      meta=np.frombuffer(json.dumps({"protocol": p.name, "object_id": self.object_id, "seed": self.seed,
+                                                     "object_yaw": float(lift.keyframe.object_yaw),
+                                                     "bounds": t.bounds, "lift_bounds": lift.plan.boundaries,
+                                                     "possession": lift.possession.to_dict()}).encode(), dtype=np.uint8))
+        atomic_write(path, lambda f: np.savez_compressed(f, **arrays))
+
+
+# ----------------------------------------------------------------------------------------- pooling
+def summarize(out_dir: str | Path, protocols: list[str]) -> dict:
+    """Pool ``<out_dir>/objects/*.json`` into per-protocol figures (see the module docstring)."""
+    rows = []
+    for path in sorted((Path(out_dir) / "objects").glob("*.json")):
+        rows += json.loads(path.read_text())["rows"]
+    table = {}
+    for name in protocols:
+        rs = [r for r in rows if r["protocol"] == name]
+        if not rs:
+            continue
+        fails: dict[str, int] = {}
+        for r in rs:
+            if not r["success"]:
+                fails[r["failure"]] = fails.get(r["failure"], 0) + 1
+        slips = [r["info"]["slip"] for r in rs if "info" in r and "slip" in r["info"]]
+        p = PROTOCOLS[name]
+        table[name] = {
+            "suite": p.suite, "label": p.label, "trials": len(rs), "objects": len({r["object_id"] for r in rs}),
+            "keyframe_fc_pct": 100.0 * np.mean([all(r["hand_fc"].values()) for r in rs]),
+            "keyframe_valid_pct": 100.0 * np.mean([r["keyframe_valid"] for r in rs]),
+            "success_pct": 100.0 * np.mean([r["success"] for r in rs]),
+            "main_failure": max(fails, key=fails.get) if fails else "",
+            "failures": dict(sorted(fails.items(), key=lambda kv: -kv[1])),
+            "slip_cm": 100.0 * float(np.mean(slips)) if slips else None,
+            "final_check_pct": (100.0 * np.mean([bool(r.get("info", {}).get("final_check", False)) for r in rs])
+                                if any("final_check" in r.get("info", {}) for r in rs) else None),
+        }
+    return table
+
+
+def summary_markdown(title: str, table: dict) -> str:
+    lines = [f"# {title}", "", "| suite | protocol | trials | objects | keyframe FC % | keyframe valid % | "
+             "E2E success % | main failure | slip cm |", "|---|---|---|---|---|---|---|---|---|"]
+    for name, t in table.items():
+        slip = "" if t["slip_cm"] is None else f"{t['slip_cm']:.1f}"
+        lines.append(f"| {t['suite']} | {t['label']} | {t['trials']} | {t['objects']} | {t['keyframe_fc_pct']:.1f} | "
+                     f"{t['keyframe_valid_pct']:.1f} | {t['success_pct']:.1f} | {t['main_failure']} | {slip} |")
+    lines += ["", "Failure counts per protocol (first violated condition, or the keyframe stage that rejected it):", ""]
+    lines += [f"- {name}: {json.dumps(t['failures'])}" for name, t in table.items()]
+    return "\n".join(lines) + "\n"
+
+
+# ----------------------------------------------------------------------------------------- command
+def _job(c: dict) -> TaskEvalJob:
+    return TaskEvalJob(out_dir=str(c["out_dir"]), protocols=[str(p) for p in c["protocols"]], source=str(c["source"]),
+                       n_seeds=int(c["n_seeds"]), trials_per_object=int(c["trials_per_object"]),
+                       refine=dict(c.get("refine") or {}), execute=dict(c.get("execute") or {}),
+                       transition=dict(c.get("transition") or {}), env=dict(c.get("env") or {}),
+                       protocol_env=dict(c.get("protocol_env") or {}), prior=dict(c.get("prior") or {}),
+                       retarget=dict(c.get("retarget") or {}), device=str(c.get("device", "cpu")),
+                       save_episodes=int(c.get("save_episodes", 1)))
+
+
+def run_task_eval(c: dict) -> dict:
+    """Run the task evaluation on the plain config ``c`` (``configs/data/task-eval.yaml``); the summary."""
+    from synmandex_data.runner import FilesDone, ObjectSelection, RunConfig, run_objects, write_json
+
+    out = Path(c["out_dir"])
+    job = _job(c)
+    refs, skipped = ObjectSelection.from_config(c["objects"]).resolve()
+    report = run_objects(job, refs, RunConfig.from_config(c), is_done=FilesDone(str(out / "objects"), (".json",)),
+                         skipped=skipped, desc=f"task-eval {job.source}")
+    table = summarize(out, job.protocols)
+    summary = {"config": c, "table": table, "run": report.to_dict()}
+    write_json(out / "summary.json", summary, indent=1)
+    (out / "summary.md").write_text(summary_markdown(f"task-eval ({job.source} keyframes, {len(refs)} objects)", table))
+    if int(c.get("strips", 0)) > 0:
+        from .strips import write_protocol_strips
+
+        summary["strips"] = [str(p) for p in write_protocol_strips(out, job.protocols, c["objects"].get("object_dir"),
+                                                                    dict(c.get("env") or {}),
+                                                                    dict(c.get("protocol_env") or {}))]
+    print(summary_markdown("task-eval", table), flush=True)
+    return summary
+
+
+def main(cfg) -> dict:
+    """Entry point of ``python -m synmandex_data task-eval`` (config ``configs/data/task-eval.yaml``)."""
+    from omegaconf import OmegaConf
+
+    return run_task_eval(OmegaConf.to_container(cfg, resolve=True))
