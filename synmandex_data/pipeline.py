@@ -98,12 +98,28 @@ class GenerateJob:
 
         prior = cached_prior(str(self.prior["checkpoint"]), dict(self.prior.get("bps") or {}), self.device)
         sides = sorted({h.split("_")[-1] for h in self.hands})
-        scfg = SampleConfig.from_dict({k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps")}
-                                      | {"n": int(self.n_seeds), "side": sides[0] if len(sides) == 1 else None})
-        records = sample_object(prior, asset, scfg, seed)
+        base = {k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps")} | {"n": int(self.n_seeds)}
+        if len(sides) == 1:
+            records = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": sides[0]}), seed)
+        else:
+            records = paired_samples(prior, asset, base, seed)
         rcfg = RetargetConfig.from_dict({**self.retarget, "hands": list(self.hands), "bimanual": len(sides) == 2,
                                          "source": "human_prior" if self.source == "human_prior" else "retarget_only"})
         return retarget_object(records, retarget_models(rcfg), rcfg, seed)[: int(self.n_seeds)]
+
+
+def paired_samples(prior, asset, base: dict, seed: int) -> list:
+    """Bimanual seeds from a one-hand prior: ``n`` left and ``n`` right samples (independent draws,
+    the same object code), the i-th left and i-th right forming pair ``i``. The prior models one
+    hand at a time, so a pair's hands do not know each other; refinement's inter-hand term
+    separates them."""
+    from dataclasses import replace
+
+    from synmandex_data.human_prior.commands import SampleConfig, sample_object
+
+    left = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": "left"}), seed)
+    right = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": "right"}), seed + 1)
+    return [replace(r, pair_id=i) for i, (a, b) in enumerate(zip(left, right)) for r in (a, b)]
 
 
 def score_unrefined(asset, models, rcfg, device, seeds) -> list[RefinedGrasp]:
