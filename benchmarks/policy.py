@@ -1,0 +1,122 @@
+"""Policy speed: FPS back ends, inference latency per 16-step chunk, training samples/s.
+
+    python benchmarks/policy.py [--policy pointnet] [--points 2048] [--device cpu|cuda] [--threads N]
+                                [--train-batch 32] [--train-steps 5] [--reps 20]
+
+Inputs are synthetic clouds with the dataset's segment shares (object 50 %, robot 40 %, table 10 %),
+so no dataset is needed; the model is the registered config (``configs/policy/<name>.yaml`` defaults).
+Prints medians over ``--reps`` timed calls after a warm-up, as wall time and as this thread's CPU
+time (on a machine shared with other jobs the wall time includes waiting for a core; CPU time does
+not). Training: forward + backward + AdamW step on batches of ``--train-batch``.
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+import torch
+
+from synmandex_policy.config import make_config
+from synmandex_policy.model import ChunkPolicy
+from synmandex_policy.pointnet2 import farthest_point_sample, fpsample_available
+from synmandex_policy.processor import compute_stats
+
+
+def synthetic_batch(b: int, n: int, device: str, seed: int = 0) -> dict[str, torch.Tensor]:
+    """Clouds of ``n`` points (m): table patch, an object blob, a robot blob, with segment ids."""
+    g = torch.Generator().manual_seed(seed)
+    n_obj, n_rob = n // 2, (2 * n) // 5
+    n_tab = n - n_obj - n_rob
+    table = torch.cat([torch.rand(b, n_tab, 2, generator=g) * torch.tensor([0.8, 1.0]) - torch.tensor([0.4, 0.5]),
+                       torch.zeros(b, n_tab, 1)], dim=2)
+    obj = torch.randn(b, n_obj, 3, generator=g) * 0.04 + torch.tensor([0.0, 0.0, 0.05])
+    robot = torch.randn(b, n_rob, 3, generator=g) * torch.tensor([0.3, 0.3, 0.15]) + torch.tensor([-0.3, 0.0, 0.3])
+    seg = torch.cat([torch.zeros(n_tab), torch.ones(n_obj), torch.full((n_rob,), 2.0)]).long().expand(b, n)
+    return {"observation.pointcloud": torch.cat([table, obj, robot], 1).to(device),
+            "observation.pointcloud_segment": seg.contiguous().to(device),
+            "observation.state": torch.zeros(b, 36, device=device),
+            "action": torch.zeros(b, 16, 36, device=device),
+            "action_is_pad": torch.zeros(b, 16, dtype=torch.bool, device=device)}
+
+
+def timed(fn, reps: int, device: str) -> tuple[float, float]:
+    """(median wall ms, median thread-CPU ms) of ``fn()`` over ``reps`` calls after one warm-up."""
+    fn()
+    walls, cpus = [], []
+    for _ in range(reps):
+        if device == "cuda":
+            torch.cuda.synchronize()
+        w, c = time.perf_counter(), time.thread_time()
+        fn()
+        if device == "cuda":
+            torch.cuda.synchronize()
+        walls.append(1e3 * (time.perf_counter() - w))
+        cpus.append(1e3 * (time.thread_time() - c))
+    return statistics.median(walls), statistics.median(cpus)
+
+
+def toy_stats(n: int):
+    limits = np.tile([-6.3, 6.3], (36, 1))
+    return compute_stats(np.zeros((4, 36)), np.random.default_rng(0).normal(size=(4, 36)),
+                         np.random.default_rng(0).uniform(-0.5, 0.5, size=(2, n, 3)), limits)
+
+
+def bench_fps(n: int, npoint: int, device: str, reps: int) -> None:
+    for b in (1, 64):
+        xyz = synthetic_batch(b, n, device)["observation.pointcloud"]
+        backends = ["torch"] + (["fpsample"] if fpsample_available() and device == "cpu" else [])
+        for backend in backends:
+            wall, cpu = timed(lambda: farthest_point_sample(xyz, npoint, backend), max(3, reps // (4 if b > 1 else 1)),
+                              device)
+            print(f"  FPS {n}->{npoint} batch {b:3d} {backend:9s}: {wall:8.2f} ms wall, {cpu:8.2f} ms CPU")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--policy", default="pointnet")
+    p.add_argument("--points", type=int, default=2048)
+    p.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
+    p.add_argument("--threads", type=int, default=1, help="torch CPU threads (1 is fastest on 2 shared cores)")
+    p.add_argument("--train-batch", type=int, default=32)
+    p.add_argument("--train-steps", type=int, default=5)
+    p.add_argument("--reps", type=int, default=20)
+    args = p.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    dev = args.device
+    name = torch.cuda.get_device_name() if dev == "cuda" else f"CPU, {torch.get_num_threads()} thread(s)"
+    cfg = make_config(args.policy, num_points=args.points)
+    policy = ChunkPolicy(cfg, toy_stats(args.points)).to(dev)
+    print(f"policy {args.policy}: {sum(q.numel() for q in policy.parameters()) / 1e6:.2f} M parameters, "
+          f"{args.points} points, levels {[(lv.npoint, lv.radius, lv.nsample) for lv in cfg.levels]}, on {name}")
+    print("farthest-point sampling (first set-abstraction level):")
+    bench_fps(args.points, cfg.levels[0].npoint, dev, args.reps)
+    policy.eval()
+    print("inference, one 16 x 36 chunk per sample (predict_chunk, mode):")
+    for b in (1, 64):
+        batch = synthetic_batch(b, args.points, dev)
+        with torch.inference_mode():
+            wall, cpu = timed(lambda: policy.predict_chunk(batch), args.reps if b == 1 else max(3, args.reps // 5), dev)
+        print(f"  batch {b:3d}: {wall:8.2f} ms wall, {cpu:8.2f} ms CPU per call; {wall / b:7.2f} ms wall per chunk")
+    policy.train()
+    opt = torch.optim.AdamW(policy.parameters(), lr=1e-4, weight_decay=1e-4)
+    batch = synthetic_batch(args.train_batch, args.points, dev)
+    use_amp = dev == "cuda"
+
+    def step():
+        with torch.autocast(dev, dtype=torch.bfloat16, enabled=use_amp):
+            loss, _ = policy.loss(batch)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.parameters(), 1.0)
+        opt.step()
+
+    wall, cpu = timed(step, args.train_steps, dev)
+    print(f"training, batch {args.train_batch}{' (bf16 autocast)' if use_amp else ''}: {wall:8.1f} ms wall per step "
+          f"-> {1e3 * args.train_batch / wall:7.1f} samples/s wall ({1e3 * args.train_batch / cpu:7.1f} per CPU-second)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
