@@ -21,7 +21,7 @@ execute:
   dt: 0.05
   ik: {variant: full, num_seeds: 64}
   planner: {planner: RRTConnect, time_limit_s: 2.0, max_joint_vel: 1.0, max_joint_acc: 2.0, seed: 1}
-  phases: {pregrasp_offset: 0.06, pregrasp_open_fraction: 0.6, pregrasp_steps: 16, close_steps: 32,
+  phases: {pregrasp_offset: 0.06, pregrasp_open_fraction: 1.0, pregrasp_steps: 16, close_steps: 32,
            squeeze_steps: 12, squeeze_delta: 0.2, lift_steps: 32, lift_height: 0.15, hold_steps: 16}
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
 transition:

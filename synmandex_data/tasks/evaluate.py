@@ -156,17 +156,19 @@ class _Runner:
             for idx, (kf, sol, metrics) in enumerate(self.candidates(p, extra)):
                 if found >= self.job.trials_per_object:
                     break
-                share = p.bimanual and idx in lifts  # two-hand lifts are shared by the two-hand protocols
-                if share:
+                # two-hand plans and lifts are shared by the two-hand protocols (same keyframe, same scene)
+                if p.bimanual and idx in lifts:
                     plan, lift = lifts[idx]
                 else:
                     plan, failure, stage = self.trials.lift_plan(kf, sol, self.seed, extra)
+                    lift = None if plan is None else self.trials.run_lift(p, kf, plan, self.seed)
                     if plan is None:
-                        self.funnel[f"{p.name}_{stage}_{failure}"] = self.funnel.get(f"{p.name}_{stage}_{failure}", 0) + 1
-                        continue
-                    lift = self.trials.run_lift(p, kf, plan, self.seed)
+                        key = f"{'two_hand' if p.bimanual else p.name}_{stage}_{failure}"
+                        self.funnel[key] = self.funnel.get(key, 0) + 1
                     if p.bimanual:
                         lifts[idx] = (plan, lift)
+                if plan is None:
+                    continue
                 rows.append(self.trial_row(p, found, kf, metrics, lift))
                 found += 1
         return rows
