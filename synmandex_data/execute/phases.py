@@ -18,9 +18,11 @@ Per phase (``synmandex_data.dataset.Phase`` ids, stored per frame in the dataset
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
+
+from synmandex_data.config import known_fields
 
 from synmandex_data.dataset.schema import Phase  # the per-frame phase ids stored in the dataset
 
@@ -46,10 +48,7 @@ class PhaseConfig:
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "PhaseConfig":
-        values = dict(values or {})
-        unknown = set(values) - {f.name for f in fields(cls)}
-        if unknown:
-            raise PhaseError(f"unknown phase config keys {sorted(unknown)}")
+        values = known_fields(cls, values, PhaseError, "phase config keys")
         cfg = cls(**values)
         for name in ("pregrasp_steps", "close_steps", "squeeze_steps", "lift_steps", "hold_steps", "approach_min_steps"):
             if int(getattr(cfg, name)) < 1:

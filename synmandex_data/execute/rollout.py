@@ -20,9 +20,11 @@ Typed rejections, first violated condition in time order:
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
+
+from synmandex_data.config import known_fields
 
 from synmandex_data.records import FailureReason
 
@@ -46,10 +48,7 @@ class AdmissionConfig:
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "AdmissionConfig":
-        values = dict(values or {})
-        unknown = set(values) - {f.name for f in fields(cls)}
-        if unknown:
-            raise RolloutError(f"unknown rollout admission keys {sorted(unknown)}")
+        values = known_fields(cls, values, RolloutError, "rollout admission keys")
         return cls(**values)
 
 

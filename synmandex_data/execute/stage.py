@@ -14,12 +14,13 @@ also yield an episode (frames + metadata).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import torch
 
+from synmandex_data.config import known_fields
 from synmandex_data.records import FailureReason, RefinedGrasp
 
 from .cartesian import straight_move
@@ -52,10 +53,7 @@ class ExecuteConfig:
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "ExecuteConfig":
-        values = dict(values or {})
-        unknown = set(values) - {f.name for f in fields(cls)}
-        if unknown:
-            raise ExecuteError(f"unknown execute config keys {sorted(unknown)}")
+        values = known_fields(cls, values, ExecuteError, "execute config keys")
         cfg = cls(**values)
         cfg.object_xy = tuple(float(v) for v in cfg.object_xy)
         cfg.yaws = tuple(float(v) for v in cfg.yaws) or (0.0,)
