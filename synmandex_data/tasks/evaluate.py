@@ -55,6 +55,7 @@ class TaskEvalJob:
     retarget: dict = field(default_factory=dict)
     device: str = "cpu"
     save_episodes: int = 1
+    record: bool = False
 
     def __post_init__(self):
         for name in self.protocols:
@@ -83,17 +84,22 @@ class TaskEvalJob:
         asset = ref.load()
         protos = [get_protocol(p) for p in self.protocols]
         trials = ObjectTrials(asset, ExecuteConfig.from_dict(self.execute), TransitionConfig.from_dict(self.transition),
-                              object_dir=ref.object_dir, device=self.device, env_kwargs=self.env)
-        rows, funnel = [], {}
+                              object_dir=ref.object_dir, device=self.device, env_kwargs=self.env, record=self.record)
+        rows, funnel, episodes = [], {}, []
         try:
             grasps = {"right": self.grasps(asset, "right", seed)}
             if any(p.bimanual for p in protos):
                 grasps["left"] = self.grasps(asset, "left", seed)
             runner = _Runner(self, trials, grasps, seed, Path(self.out_dir), asset.object_id)
             rows = runner.run(protos)
-            funnel = runner.funnel
+            funnel, episodes = runner.funnel, runner.episodes
         finally:
             trials.close()
+        if self.record:
+            from synmandex_data.dataset import shard_path, write_shard
+
+            write_shard(shard_path(Path(self.out_dir) / "shards", asset.object_id), episodes, [],
+                        {"object_id": asset.object_id, "rows": rows})
         out = {"object_id": asset.object_id, "class_name": asset.class_name, "split": asset.split, "rows": rows,
                "funnel": funnel, "seconds": time.perf_counter() - t0}
         write_json(Path(self.out_dir) / "objects" / f"{asset.object_id}.json", out, indent=1)
@@ -109,6 +115,7 @@ class _Runner:
         self.funnel: dict[str, Any] = {f"{s}_grasps": len(g) for s, g in grasps.items()}
         self.funnel.update({f"{s}_static_admitted": sum(x.failure is None for x in g) for s, g in grasps.items()})
         self._solved: dict[str, Any] = {}
+        self.episodes: list = []
 
     def env_kwargs(self, p: Protocol) -> Protocol:
         extra = dict(self.job.protocol_env.get(p.name, {}))
@@ -191,6 +198,10 @@ class _Runner:
                    info={k: v for k, v in t.info.items() if isinstance(v, (int, float, bool))})
         if k < self.job.save_episodes:
             self.save_episode(p, k, lift, t)
+        if self.job.record and t.success:
+            from .demos import task_episode
+
+            self.episodes.append(task_episode(self.trials.asset, p, kf, lift, t, self.job.source, self.seed))
         return row
 
     def save_episode(self, p: Protocol, k: int, lift, t) -> None:
@@ -257,7 +268,7 @@ def _job(c: dict) -> TaskEvalJob:
                        transition=dict(c.get("transition") or {}), env=dict(c.get("env") or {}),
                        protocol_env=dict(c.get("protocol_env") or {}), prior=dict(c.get("prior") or {}),
                        retarget=dict(c.get("retarget") or {}), device=str(c.get("device", "cpu")),
-                       save_episodes=int(c.get("save_episodes", 1)))
+                       save_episodes=int(c.get("save_episodes", 1)), record=bool(c.get("record", False)))
 
 
 def run_task_eval(c: dict) -> dict:
@@ -270,7 +281,9 @@ def run_task_eval(c: dict) -> dict:
     report = run_objects(job, refs, RunConfig.from_config(c), is_done=FilesDone(str(out / "objects"), (".json",)),
                          skipped=skipped, desc=f"task-eval {job.source}")
     table = summarize(out, job.protocols)
-    summary = {"config": c, "table": table, "run": report.to_dict()}
+    summary = {"config": c, "table": table, "run": report.to_dict(), "dataset": None}
+    if job.record:
+        summary["dataset"] = _build_dataset(out, c)
     write_json(out / "summary.json", summary, indent=1)
     (out / "summary.md").write_text(summary_markdown(f"task-eval ({job.source} keyframes, {len(refs)} objects)", table))
     if int(c.get("strips", 0)) > 0:
@@ -283,8 +296,22 @@ def run_task_eval(c: dict) -> dict:
     return summary
 
 
+def _build_dataset(out: Path, c: dict) -> str | None:
+    """The LeRobot dataset of every shard's successful task episodes at ``<out>/dataset`` (None: none)."""
+    from synmandex_data.dataset import build_lerobot_dataset, read_shard_header
+
+    shards = sorted((out / "shards").glob("*.npz"))
+    if not sum(read_shard_header(p).num_episodes for p in shards):
+        return None
+    root = build_lerobot_dataset(shards, out / "dataset", str(c.get("repo_id", "synmandex/tasks")),
+                                 num_points=int(c["execute"].get("num_points", 2048)),
+                                 info={"generator_config": c, "protocols": list(c["protocols"])})
+    return str(root)
+
+
 def main(cfg) -> dict:
-    """Entry point of ``python -m synmandex_data task-eval`` (config ``configs/data/task-eval.yaml``)."""
+    """Entry point of ``python -m synmandex_data task-eval`` / ``task-generate`` (configs
+    ``configs/data/task-eval.yaml``, ``task-generate.yaml``: the same run with ``record: true``)."""
     from omegaconf import OmegaConf
 
     return run_task_eval(OmegaConf.to_container(cfg, resolve=True))

@@ -52,3 +52,26 @@ def test_task_eval_runs_resumes_and_replays(tmp_path, capsys):
     capsys.readouterr()
     again = main(load_config("task-eval", overrides + ["strips=0"]))
     assert "1 already done" in capsys.readouterr().out and again["table"] == table
+
+
+@pytest.mark.slow
+def test_task_generate_records_successful_trials_as_a_lerobot_dataset(tmp_path):
+    from synmandex_data.dataset import check_dataset, read_episode_meta, read_shard_header
+
+    out = tmp_path / "tg"
+    summary = main(load_config("task-generate", [
+        f"out_dir={out}", "objects.object_ids=[mug_000]", "n_seeds=8", "refine.optimizer.steps=80",
+        "execute.ik.num_seeds=16", "protocols=[pick_zone]", "trials_per_object=2", "execute.num_points=256"]))
+    rows = json.loads((out / "objects" / "mug_000.json").read_text())["rows"]
+    wins = [r for r in rows if r["success"]]
+    assert wins, "the mug's pick-and-place trials are expected to succeed with this budget (seed 0)"
+    assert read_shard_header(out / "shards" / "mug_000.npz").num_episodes == len(wins)
+    info = check_dataset(summary["dataset"], num_points=256)
+    assert info.num_episodes == len(wins) and info.tasks == ("put the mug in the target zone",)
+    for meta in read_episode_meta(summary["dataset"]):
+        ex = meta["extras"]
+        assert ex["protocol"] == "pick_zone" and meta["roles"] == {"right": "grasp"} and meta["hands"] == "right"
+        bounds = ex["transition_bounds"]
+        assert ex["transition_start"] == meta["phase_boundaries"]["hold"] + 16  # after the lift's 16 hold steps
+        assert min(bounds.values()) == ex["transition_start"] and max(bounds.values()) < meta["num_frames"]
+        assert len(ex["possession"]["qpos"]) == 36
