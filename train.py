@@ -21,8 +21,9 @@ def dataset_root(cfg: DictConfig) -> Path:
     if cfg.dataset.root or cfg.dataset.repo_id:
         return resolve_root(cfg.dataset.root, cfg.dataset.repo_id)
     default = Path(cfg.dataset.default_root)
-    if (default / INFO_RELPATH).is_file():
-        return default
+    for candidate in (default / "dataset", default):  # the generator writes <out_dir>/dataset
+        if (candidate / INFO_RELPATH).is_file():
+            return candidate
     if int(os.environ.get("WORLD_SIZE", "1")) > 1:
         raise SystemExit(f"train.py: no dataset given and none at {default}; generate it before torchrun")
     try:
