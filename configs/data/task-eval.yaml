@@ -13,6 +13,7 @@ protocols: [handover_l2r, handover_r2l, pick_zone, pick_offhand, pick_bin, ingra
 source: random            # keyframe source: random (Optimization-only) | human_prior | retarget_only
 n_seeds: 24               # one-hand candidates per hand and object
 trials_per_object: 2      # executable keyframes per protocol and object (best Q1 first)
+two_hand: [joint, paired] # two-hand keyframe sources, in order: refined together | paired from one-hand ones
 prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
 execute:
   object_xy: [0.0, 0.0]

@@ -30,7 +30,8 @@ from synmandex_data.records import RefinedGrasp
 
 from .protocols import PROTOCOLS, Protocol, TransitionConfig, get_protocol
 
-SIDE_HAND = {"left": "xhand_left", "right": "xhand_right"}
+SIDE_HAND = {"left": ["xhand_left"], "right": ["xhand_right"], "both": ["xhand_left", "xhand_right"]}
+TWO_HAND_SOURCES = ("joint", "paired")
 
 
 class TaskEvalError(ValueError):
@@ -56,20 +57,24 @@ class TaskEvalJob:
     device: str = "cpu"
     save_episodes: int = 1
     record: bool = False
+    two_hand: list = field(default_factory=lambda: list(TWO_HAND_SOURCES))
 
     def __post_init__(self):
         for name in self.protocols:
             get_protocol(name)
+        if not self.two_hand or set(self.two_hand) - set(TWO_HAND_SOURCES):
+            raise TaskEvalError(f"two_hand must list sources of {TWO_HAND_SOURCES}, got {self.two_hand}")
         from synmandex_data.pipeline import GenerateJob
 
         GenerateJob(out_dir=self.out_dir, source=self.source, hands=["xhand_right"], n_seeds=self.n_seeds,
                     refine=self.refine, execute=self.execute, prior=self.prior, retarget=self.retarget)  # validates
 
     def grasps(self, asset, side: str, seed: int) -> list[RefinedGrasp]:
-        """One hand's refined grasps from the generator's seeding + refinement (the ``generate`` path)."""
+        """Refined grasps of one hand (``side`` left / right) or of both hands together (``both``) from the
+        generator's seeding + refinement (the ``generate`` path)."""
         from synmandex_data.pipeline import GenerateJob
 
-        job = GenerateJob(out_dir=self.out_dir, source=self.source, hands=[SIDE_HAND[side]], n_seeds=self.n_seeds,
+        job = GenerateJob(out_dir=self.out_dir, source=self.source, hands=SIDE_HAND[side], n_seeds=self.n_seeds,
                           refine=self.refine, execute=self.execute, prior=self.prior, retarget=self.retarget,
                           device=self.device)
         return job._grasps(asset, seed)[0]
@@ -89,7 +94,10 @@ class TaskEvalJob:
         try:
             grasps = {"right": self.grasps(asset, "right", seed)}
             if any(p.bimanual for p in protos):
-                grasps["left"] = self.grasps(asset, "left", seed)
+                if "paired" in self.two_hand:
+                    grasps["left"] = self.grasps(asset, "left", seed)
+                if "joint" in self.two_hand:
+                    grasps["both"] = self.grasps(asset, "both", seed)
             runner = _Runner(self, trials, grasps, seed, Path(self.out_dir), asset.object_id)
             rows = runner.run(protos)
             funnel, episodes = runner.funnel, runner.episodes
@@ -132,9 +140,8 @@ class _Runner:
         return self._solved[key]
 
     def candidates(self, p: Protocol, extra_points=None):
-        """(keyframe, solution, hand metrics) candidates of protocol ``p``, best first."""
-        from .pairing import pair_keyframes
-
+        """(keyframe, solution, hand metrics, kind) candidates of protocol ``p``, best first: one-hand
+        keyframes of the right hand, or the two-hand sources of ``two_hand`` in order."""
         if not p.bimanual:
             key = "right_clutter" if extra_points is not None and len(extra_points) else "right"
             admitted, valid = self.solved("right", extra_points, key)
@@ -142,25 +149,41 @@ class _Runner:
             for v in valid:
                 if v.grasp_index not in seen:
                     seen.add(v.grasp_index)
-                    out.append((v.keyframe, v.sol, {"right": admitted[v.grasp_index].metrics}))
+                    out.append((v.keyframe, v.sol, {"right": admitted[v.grasp_index].metrics}, "one_hand"))
             return out
-        if "pairs" not in self._solved:
-            left_g, left = self.solved("left")
-            right_g, right = self.solved("right")
-            pairs = pair_keyframes(left, right, left_g, right_g, self.trials.collision, self.trials.ik_cfg.margins,
-                                   lambda kf: self.trials._points(kf, self.seed, None), max_pairs=10_000)
-            self.funnel["compatible_pairs"] = len(pairs)
-            self._solved["pairs"] = [(kf, sol, {"left": left_g[kf.grasp.extras["paired_from"]["left"]].metrics,
-                                                "right": right_g[kf.grasp.extras["paired_from"]["right"]].metrics})
-                                     for kf, sol in pairs]
-        return self._solved["pairs"]
+        if "two_hand" not in self._solved:
+            self._solved["two_hand"] = [c for src in self.job.two_hand for c in getattr(self, f"_{src}")()]
+        return self._solved["two_hand"]
+
+    def _joint(self) -> list:
+        """Two-hand keyframes refined together (the generator's bimanual refinement), best Q1 first."""
+        admitted, valid = self.solved("both")
+        seen, out = set(), []
+        for v in valid:
+            if v.grasp_index not in seen:
+                seen.add(v.grasp_index)
+                out.append((v.keyframe, v.sol, {"both": admitted[v.grasp_index].metrics}, "joint"))
+        return out
+
+    def _paired(self) -> list:
+        """Two-hand keyframes paired from one-hand ones (:mod:`.pairing`), best summed Q1 first."""
+        from .pairing import pair_keyframes
+
+        left_g, left = self.solved("left")
+        right_g, right = self.solved("right")
+        pairs = pair_keyframes(left, right, left_g, right_g, self.trials.collision, self.trials.ik_cfg.margins,
+                               lambda kf: self.trials._points(kf, self.seed, None), max_pairs=10_000)
+        self.funnel["compatible_pairs"] = len(pairs)
+        return [(kf, sol, {"left": left_g[kf.grasp.extras["paired_from"]["left"]].metrics,
+                           "right": right_g[kf.grasp.extras["paired_from"]["right"]].metrics}, "paired")
+                for kf, sol in pairs]
 
     def run(self, protos: list[Protocol]) -> list[dict]:
         rows, lifts = [], {}
         for p in map(self.env_kwargs, protos):
             extra = self.trials.scene_points(p, self.seed) if p.env_kwargs.get("protocol") == "bin_drop" else None
             found = 0
-            for idx, (kf, sol, metrics) in enumerate(self.candidates(p, extra)):
+            for idx, (kf, sol, metrics, kind) in enumerate(self.candidates(p, extra)):
                 if found >= self.job.trials_per_object:
                     break
                 # two-hand plans and lifts are shared by the two-hand protocols (same keyframe, same scene)
@@ -176,7 +199,7 @@ class _Runner:
                         lifts[idx] = (plan, lift)
                 if plan is None:
                     continue
-                rows.append(self.trial_row(p, found, kf, metrics, lift))
+                rows.append({**self.trial_row(p, found, kf, metrics, lift), "keyframe_kind": kind})
                 found += 1
         return rows
 
@@ -268,7 +291,8 @@ def _job(c: dict) -> TaskEvalJob:
                        transition=dict(c.get("transition") or {}), env=dict(c.get("env") or {}),
                        protocol_env=dict(c.get("protocol_env") or {}), prior=dict(c.get("prior") or {}),
                        retarget=dict(c.get("retarget") or {}), device=str(c.get("device", "cpu")),
-                       save_episodes=int(c.get("save_episodes", 1)), record=bool(c.get("record", False)))
+                       save_episodes=int(c.get("save_episodes", 1)), record=bool(c.get("record", False)),
+                       two_hand=[str(x) for x in c.get("two_hand", TWO_HAND_SOURCES)])
 
 
 def run_task_eval(c: dict) -> dict:

@@ -51,11 +51,13 @@ def smooth_resample(q0: np.ndarray, waypoints: np.ndarray, steps: int) -> np.nda
 
 @dataclass
 class MotionBuilder:
-    """Builds transition primitives; ``max_wrist_err`` (m): a wrist move that ends farther than this
-    from its goal raises :class:`MotionError` (the move is outside the arm's reach)."""
+    """Builds transition primitives. Wrist moves use at least ``waypoints`` IK waypoints, at most
+    ``waypoint_spacing`` m apart; ``max_wrist_err`` (m): a move that ends farther than this from its
+    goal raises :class:`MotionError` (outside the arm's reach or limits)."""
 
     device: str = "cpu"
     waypoints: int = 8
+    waypoint_spacing: float = 0.02
     max_wrist_err: float = 0.01
 
     def __post_init__(self):
@@ -74,7 +76,9 @@ class MotionBuilder:
     def move(self, q: np.ndarray, goals: dict[str, np.ndarray], steps: int) -> np.ndarray:
         """(steps, 36) rows moving each side's hand root to ``goals[side]`` (4, 4) in a straight line;
         fingers keep their targets of ``q``."""
-        res = straight_move(np.asarray(q, dtype=np.float64), goals, steps=min(self.waypoints, steps), device=self.device)
+        dist = max(float(np.linalg.norm(np.asarray(g)[:3, 3] - self.hand_root(q, s)[:3, 3])) for s, g in goals.items())
+        n = max(self.waypoints, int(np.ceil(dist / self.waypoint_spacing)))  # long carries: more, closer waypoints
+        res = straight_move(np.asarray(q, dtype=np.float64), goals, steps=n, device=self.device)
         worst = max(res.pos_err.values())
         if worst > self.max_wrist_err:
             raise MotionError(f"wrist move ends {worst * 100:.1f} cm from its goal (sides {sorted(goals)})")
