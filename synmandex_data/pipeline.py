@@ -159,6 +159,7 @@ def _row(grasp: RefinedGrasp, executed=None) -> dict:
     """The funnel row of one candidate (JSON-safe)."""
     m = _finite(_metrics_dict(grasp.metrics))
     row = {"provenance": {k: getattr(grasp.provenance, k) for k in ("object_id", "source", "seed_index", "rng_seed")},
+           "poses": [p.to_dict() for p in grasp.poses],
            "contact": bool(m.get("contact_success", False)), "force_closure": bool(m.get("force_closure", False)),
            "q1": float(m.get("q1", 0.0)), "penetration_mm": float(m.get("max_penetration_mm", 0.0)),
            "refine_failure": None, "floating_failure": None, "executed": executed is not None, "ik_failure": None,
@@ -169,6 +170,9 @@ def _row(grasp: RefinedGrasp, executed=None) -> dict:
     if executed is not None:
         row["stage"] = executed.stage
         row["timings"] = executed.timings
+        if executed.keyframe is not None:
+            row["object_yaw"] = executed.keyframe.object_yaw
+            row["wrist_reachable_yaws"] = executed.keyframe.extras.get("wrist_reachable_yaws")
         sol = executed.ik
         row["ik"] = _finite({"wrist_pos_err": sol.wrist_pos_err, "wrist_rot_err": sol.wrist_rot_err,
                              "keypoint_err": sol.keypoint_err, "seconds": sol.seconds})

@@ -15,8 +15,9 @@ Link groups (per side):
 Checks, each a signed clearance (m, negative = penetration) per sphere or sphere pair:
 - ``arm_table`` / ``hand_table``: sphere bottom height ``z - r`` over the plane z = 0 (non-fixed
   arm links / hand links). The plane is taken as infinite (the table covers the reachable region).
-- ``left_right``: every left sphere vs every right sphere (arm-arm, arm-hand, hand-hand), except
-  fixed-vs-fixed pairs; ``d - r_a - r_b``.
+- ``left_right``: every left sphere vs every right sphere (arm-arm, arm-hand), except fixed-vs-fixed
+  and hand-vs-hand pairs (the two hands of a bimanual grasp are the grasp stage's: its inter-hand
+  term and admission keep them apart); ``d - r_a - r_b``.
 - ``self``: within one side, arm links vs the side's arm and hand links, leaving out link pairs at
   tree distance <= 2 (neighbouring UR wrist bodies nest by design: wrist_1/wrist_3, wrist_2/palm)
   and link pairs already overlapping at the home pose. Finger-finger and palm-finger pairs are the
@@ -92,7 +93,11 @@ class RobotSphereModel:
         self.arm_table_idx, self.hand_table_idx = idx(arm & ~fixed), idx(~arm)
         self.left_idx, self.right_idx = idx(side == 0), idx(side == 1)
         lf, rf = fixed[side == 0], fixed[side == 1]
-        self.left_right_mask = torch.as_tensor(~(lf[:, None] & rf[None, :]), device=self.device)
+        # hand-vs-hand pairs are the grasp stage's business (its inter-hand term and admission): two
+        # hands of one bimanual grasp hold the same object centimetres apart by design.
+        lh, rh = ~arm[side == 0], ~arm[side == 1]
+        self.left_right_mask = torch.as_tensor(~(lf[:, None] & rf[None, :]) & ~(lh[:, None] & rh[None, :]),
+                                               device=self.device)
         self.left_right_pairs: torch.Tensor | None = None  # explicit (P, 2) list in a restricted copy
         self.object_idx = idx(arm)
         self.palm_idx = idx(palm) if object_hand_root else idx(np.zeros_like(palm))

@@ -137,6 +137,9 @@ class ObjectExecutor:
         self.open_hands = {s: hand_spec(s).open_pose_vector() for s in ("left", "right")}
         self.collision = RobotSphereModel(device=device)
         self._geometry: dict = {}
+        self.last_reachable_yaws = 0
+        """yaws of the last :meth:`yaw_order` call at which every hand's wrist pose has a
+        collision-free closed-form IK branch (a diagnostic for the funnel)"""
         self.limits = torch.stack([self.collision.kin.lower, self.collision.kin.upper], 1).cpu().numpy().astype(np.float64)
         self.runner = RolloutRunner(asset.object_id, object_dir, record=cfg.record, num_points=cfg.num_points,
                                     object_xy=cfg.object_xy, admission=AdmissionConfig.from_dict(dict(cfg.admission)),
@@ -153,7 +156,10 @@ class ObjectExecutor:
         from .ik import HandTarget, solve_ik_batch
 
         rest = self.asset.rest_pose
-        orders = [self.yaw_order(g, seed)[: self.cfg.ik_yaws] for g in grasps]
+        orders, reachable = [], []
+        for g in grasps:
+            orders.append(self.yaw_order(g, seed)[: self.cfg.ik_yaws])
+            reachable.append(self.last_reachable_yaws)
         out: list[tuple[Keyframe, Any] | None] = [None] * len(grasps)
         todo = list(range(len(grasps)))
         for k in range(int(self.cfg.ik_yaws)):
@@ -170,6 +176,7 @@ class ObjectExecutor:
             for i, kf, sol in zip(todo, kfs, sols):
                 if out[i] is not None:
                     sol.seconds += out[i][1].seconds  # IK time of this grasp over all yaws tried
+                kf.extras["wrist_reachable_yaws"] = reachable[i]
                 out[i] = (kf, sol)
             todo = [i for i, sol in zip(todo, sols) if sol.failure is not None]
         return out
@@ -201,6 +208,7 @@ class ObjectExecutor:
             dist = np.where(ok, np.abs(q - self.home[arm]).max(-1), np.inf).min(1)
             worst = np.maximum(worst, dist)
         order = sorted(range(len(kfs)), key=lambda k: (worst[k], k))
+        self.last_reachable_yaws = int(np.isfinite(worst).sum())
         return [float(self.cfg.yaws[k]) for k in order]
 
     # ------------------------------------------------------------------ one candidate
