@@ -1,9 +1,14 @@
 """Throughput of the grasp-quality metrics: exact Ferrari-Canny Q1 and the batched DFC energy.
 
-* Q1 (scipy ConvexHull of 8-edge friction-cone wrenches, ``synmandex_data.grasp.metrics``): grasps
-  with 4, 5 and 12 contacts on a sphere (random contact directions, mu = 0.5), evaluated inline on
-  one core and with a ``--workers`` process pool (``q1_batch``): a new pool per call (start-up
-  included, what a one-off caller pays) and a warm pool passed as ``executor``.
+* Q1 of 8-edge friction-cone wrenches (``synmandex_data.grasp.metrics``): the full-hull reference
+  (``q1_reference``: one scipy ConvexHull of all wrenches) against the subset method
+  (``q1_batch`` / ``q1_from_wrenches``, ``synmandex_data.metrics.wrench_hull``), timed
+  alternately on the same sets in the same process, with the largest |difference| of the values.
+  Sets: 4, 5 and 12 contacts on a sphere (random directions, mu = 0.5); with ``--refined`` also
+  the active pads of refined XHand candidates (``GraspOptimizer`` on those objects, 240 random
+  seeds, default schedule: the sets ``benchmarks/grasp_refine.py`` times). The subset method is
+  also run with a ``--workers`` process pool: a new pool per call (start-up included, what a
+  one-off caller pays) and a warm pool passed as ``executor``.
 * DFC energy ``||G c||^2`` (``synmandex_data.grasp.force_closure.dfc_energy``) at several batch
   sizes, forward only and forward + backward, on ``--device``.
 * ``ObjectSDF`` (``synmandex_data.grasp.sdf``) on procedural meshes: grid build time (no cache) and
@@ -13,7 +18,7 @@
 Prints evaluations/s (median of ``--runs``). Set ``OMP_NUM_THREADS`` to control torch threads.
 
     python benchmarks/q1_throughput.py [--grasps 200] [--workers 2] [--runs 3] [--device cpu]
-        [--sdf-points 27000] [--sdf-resolution 48]
+        [--sdf-points 27000] [--sdf-resolution 48] [--refined ball_000 box_003] [--skip-dfc-sdf]
 """
 from __future__ import annotations
 
@@ -27,7 +32,7 @@ import numpy as np
 import torch
 
 from synmandex_data.grasp.force_closure import dfc_energy
-from synmandex_data.grasp.metrics import ferrari_canny_q1, q1_batch
+from synmandex_data.grasp.metrics import q1_batch
 from synmandex_data.grasp.sdf import ObjectSDF, exact_signed_distance_np
 
 RADIUS = 0.05  # m
@@ -44,26 +49,67 @@ def contact_sets(k: int, n: int, seed: int) -> list[tuple[np.ndarray, np.ndarray
     return out
 
 
-def q1_rates(k: int, grasps: int, workers: int, runs: int) -> tuple[float, float, float, float]:
-    """(inline evals/s, new-pool evals/s incl. start-up, warm-pool evals/s, fraction FC)."""
-    sets = contact_sets(k, grasps, seed=k)
-    chunk = max(1, grasps // (4 * workers))
-    inline, cold, warm = [], [], []
-    fc = 0.0
+def timed_pair(sets, scale, center, runs: int) -> tuple[float, float, float, float]:
+    """(reference evals/s, subset-method evals/s, max |difference|, fraction FC) on one core,
+    the two methods alternating ``runs`` times (median rates), so both see the same machine load."""
+    ref_rates, fast_rates = [], []
+    diff, fc = 0.0, 0.0
+    for _ in range(runs):
+        t = time.process_time()
+        ref = q1_batch(sets, MU, workers=1, torque_scale=scale, center=center, reference=True)
+        ref_rates.append(len(sets) / (time.process_time() - t))
+        t = time.process_time()
+        fast = q1_batch(sets, MU, workers=1, torque_scale=scale, center=center)
+        fast_rates.append(len(sets) / (time.process_time() - t))
+        diff = max(diff, max(abs(a.q1 - b.q1) for a, b in zip(ref, fast)))
+        fc = float(np.mean([r.force_closure for r in ref]))
+    return statistics.median(ref_rates), statistics.median(fast_rates), diff, fc
+
+
+def pool_rates(sets, workers: int, runs: int) -> tuple[float, float]:
+    """(new-pool evals/s incl. start-up, warm-pool evals/s) of the subset method (wall clock)."""
+    chunk = max(1, len(sets) // (4 * workers))
+    cold, warm = [], []
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork")) as pool:
         q1_batch(sets[:workers], MU, torque_scale=RADIUS, executor=pool, chunksize=1)  # start workers
         for _ in range(runs):
             t = time.perf_counter()
-            res = [ferrari_canny_q1(p, n, MU, torque_scale=RADIUS) for p, n in sets]
-            inline.append(grasps / (time.perf_counter() - t))
-            fc = float(np.mean([r.force_closure for r in res]))
-            t = time.perf_counter()
             q1_batch(sets, MU, workers=workers, torque_scale=RADIUS, chunksize=chunk)
-            cold.append(grasps / (time.perf_counter() - t))
+            cold.append(len(sets) / (time.perf_counter() - t))
             t = time.perf_counter()
             q1_batch(sets, MU, torque_scale=RADIUS, executor=pool, chunksize=chunk)
-            warm.append(grasps / (time.perf_counter() - t))
-    return statistics.median(inline), statistics.median(cold), statistics.median(warm), fc
+            warm.append(len(sets) / (time.perf_counter() - t))
+    return statistics.median(cold), statistics.median(warm)
+
+
+def refined_sets(object_id: str) -> tuple[list, float, np.ndarray | None]:
+    """Active-pad contact sets of 240 refined XHand candidates (random seeds, default schedule)."""
+    from omegaconf import OmegaConf
+
+    from synmandex_data.cli import load_config
+    from synmandex_data.grasp.energies import EnergyOptions, EnergyWeights
+    from synmandex_data.grasp.init import RandomInitConfig, random_seeds, seeds_to_tensors
+    from synmandex_data.grasp.optimizer import GraspOptimizer, MetricsConfig, OptimizerConfig, hand_contacts
+    from synmandex_data.grasp.refine import hand_models, object_geometry
+    from synmandex_envs.objects import get_object
+
+    cfg = load_config("refine", ["device=cpu"])
+    device = torch.device("cpu")
+    models = hand_models(cfg, device)
+    asset = get_object(object_id)
+    obj = object_geometry(asset, cfg, device)
+    seeds = random_seeds(models, asset.mesh, obj, object_id, int(cfg.n_seeds), 0,
+                         RandomInitConfig(**OmegaConf.to_container(cfg.init_random)))
+    opt = GraspOptimizer(models, obj, EnergyWeights.from_dict(OmegaConf.to_container(cfg.energy.weights)),
+                         OptimizerConfig.from_dict(OmegaConf.to_container(cfg.optimizer)),
+                         EnergyOptions(**OmegaConf.to_container(cfg.energy.options)))
+    res = opt.run(seeds_to_tensors(seeds, models))
+    mcfg = MetricsConfig(**OmegaConf.to_container(cfg.metrics))
+    _, pts, nrm, dist, _ = hand_contacts(obj, models, res.roots, res.joints, mcfg)
+    active = np.abs(dist) <= mcfg.contact_threshold
+    sets = [(p[a], n[a]) for p, n, a in zip(pts, nrm, active) if a.any()]
+    center = None if obj.center is None else obj.center.cpu().double().numpy()
+    return sets, float(obj.scale), center
 
 
 def dfc_rates(batch: int, k: int, runs: int, device: str) -> tuple[float, float]:
@@ -138,15 +184,28 @@ def main() -> None:
     ap.add_argument("--contacts", type=int, default=5, help="contacts per grasp for the DFC energy")
     ap.add_argument("--sdf-points", type=int, default=27000, help="SDF query batch (240 seeds x ~114 points)")
     ap.add_argument("--sdf-resolution", type=int, default=48)
+    ap.add_argument("--refined", nargs="*", default=[], help="objects whose refined XHand candidates to time Q1 on")
+    ap.add_argument("--skip-dfc-sdf", action="store_true", help="only the Q1 table")
     args = ap.parse_args()
 
-    print(f"Ferrari-Canny Q1 (8-edge cones, mu={MU}), {args.grasps} grasps, median of {args.runs} runs")
+    print(f"Ferrari-Canny Q1 (8-edge cones, mu={MU}), one core (process CPU time), median of {args.runs} "
+          "alternating runs: full-hull reference vs subset method")
     w = args.workers
-    print(f"{'contacts':>8} {'1 core evals/s':>15} {f'{w}-proc new pool':>17} {f'{w}-proc warm pool':>18} "
-          f"{'ms/eval (1 core)':>17} {'FC %':>6}")
+    print(f"{'sets':>22} {'n':>5} {'reference /s':>13} {'subset /s':>10} {'speed-up':>9} {'max |diff|':>11} "
+          f"{'FC %':>6} {f'{w}-proc new':>12} {f'{w}-proc warm':>13}")
     for k in (4, 5, 12):
-        one, cold, warm, fc = q1_rates(k, args.grasps, w, args.runs)
-        print(f"{k:>8} {one:>15.1f} {cold:>17.1f} {warm:>18.1f} {1e3 / one:>17.2f} {100 * fc:>6.1f}")
+        sets = contact_sets(k, args.grasps, seed=k)
+        ref, fast, diff, fc = timed_pair(sets, RADIUS, None, args.runs)
+        cold, warm = pool_rates(sets, w, args.runs)
+        print(f"{f'sphere, {k} contacts':>22} {len(sets):>5} {ref:>13.1f} {fast:>10.1f} {fast / ref:>8.2f}x "
+              f"{diff:>11.1e} {100 * fc:>6.1f} {cold:>12.1f} {warm:>13.1f}")
+    for object_id in args.refined:
+        sets, scale, center = refined_sets(object_id)
+        ref, fast, diff, fc = timed_pair(sets, scale, center, args.runs)
+        print(f"{f'refined {object_id}':>22} {len(sets):>5} {ref:>13.1f} {fast:>10.1f} {fast / ref:>8.2f}x "
+              f"{diff:>11.1e} {100 * fc:>6.1f}")
+    if args.skip_dfc_sdf:
+        return
 
     print(f"\nDFC energy ||Gc||^2, {args.contacts} contacts, device={args.device}, "
           f"torch threads={torch.get_num_threads()}")

@@ -4,7 +4,9 @@
   ball inside the convex hull of the union of all contacts' friction-cone edge wrenches, each edge
   carrying a unit *normal* force (``f = -n + mu * t``; the cone is discretised into ``n_edges`` = 8
   edges, App. B.3). Q1 > 0 certifies force closure under that contact model; Q1 <= 0 (origin on
-  or outside the hull) means not force closure. Computed exactly with scipy's Qhull.
+  or outside the hull) means not force closure. Computed exactly with scipy's Qhull, on small
+  subsets of the hull (:mod:`synmandex_data.metrics.wrench_hull`); :func:`q1_reference` builds
+  the whole hull and is the reference the fast path is tested against.
 * **Torque scale** -- torques are divided by a length so forces (N) and torques (N m) are
   comparable. The choice here: the object's maximum radius from its centre (``torque_scale``,
   m). With that choice a wrench ball of radius Q1 means "resists any unit-norm force, or any
@@ -31,6 +33,8 @@ from typing import Iterable, Sequence
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from synmandex_data.metrics.wrench_hull import min_support_search_batch, q1_exact_value
+
 __all__ = [
     "GraspMetrics",
     "MetricsError",
@@ -40,6 +44,7 @@ __all__ = [
     "grasp_metrics",
     "q1_batch",
     "q1_from_wrenches",
+    "q1_reference",
     "summarize",
 ]
 
@@ -130,15 +135,8 @@ def _torque_scale(r: np.ndarray, torque_scale: float | None) -> float:
     return float(torque_scale)
 
 
-def q1_from_wrenches(wrenches: np.ndarray, rank_tol: float = 1e-9) -> Q1Result:
-    """Q1 of a wrench set (N, 6): min over hull facets of the origin's signed distance to the facet.
-
-    Positive when the origin is strictly inside the hull, <= 0 otherwise. A set whose linear span
-    is below 6-D cannot contain a 6-D ball, so Q1 = 0 with the reason given.
-    """
-    w = np.asarray(wrenches, dtype=np.float64)
-    if w.ndim != 2 or w.shape[1] != WRENCH_DIM:
-        raise MetricsError(f"wrenches must be (N, 6), got {w.shape}")
+def _degenerate(w: np.ndarray, rank_tol: float) -> Q1Result | None:
+    """Q1 = 0 with a reason when the wrench set cannot hold a 6-D ball; None when it can."""
     if len(w) <= WRENCH_DIM:
         return Q1Result(0.0, f"degenerate: {len(w)} wrenches cannot span a 6-D hull")
     s = np.linalg.svd(w, compute_uv=False)
@@ -150,6 +148,28 @@ def q1_from_wrenches(wrenches: np.ndarray, rank_tol: float = 1e-9) -> Q1Result:
     if (s_aff > rank_tol * max(1.0, s_aff[0])).sum() < WRENCH_DIM:
         # Full linear span but flat hull: an affine hyperplane that misses the origin.
         return Q1Result(0.0, "degenerate: wrenches lie on a 5-D hyperplane (hull is flat)")
+    return None
+
+
+def _wrench_array(wrenches: np.ndarray) -> np.ndarray:
+    w = np.asarray(wrenches, dtype=np.float64)
+    if w.ndim != 2 or w.shape[1] != WRENCH_DIM:
+        raise MetricsError(f"wrenches must be (N, 6), got {w.shape}")
+    return w
+
+
+def q1_reference(wrenches: np.ndarray, rank_tol: float = 1e-9) -> Q1Result:
+    """Q1 of a wrench set (N, 6) from the full convex hull: min over hull facets of the origin's
+    signed distance to the facet plane (the original implementation, kept as the reference that
+    :func:`q1_from_wrenches` is tested against).
+
+    Positive when the origin is strictly inside the hull, <= 0 otherwise. A set whose linear span
+    is below 6-D cannot contain a 6-D ball, so Q1 = 0 with the reason given.
+    """
+    w = _wrench_array(wrenches)
+    bad = _degenerate(w, rank_tol)
+    if bad is not None:
+        return bad
     try:
         hull = ConvexHull(w)
     except QhullError as exc:  # precision trouble on nearly flat sets
@@ -157,6 +177,24 @@ def q1_from_wrenches(wrenches: np.ndarray, rank_tol: float = 1e-9) -> Q1Result:
     # equations: [normal (unit), offset]; interior satisfies normal.x + offset <= 0, so the origin's
     # distance to each facet plane is -offset (negative for facets the origin lies beyond).
     return Q1Result(float((-hull.equations[:, -1]).min()))
+
+
+def q1_from_wrenches(wrenches: np.ndarray, rank_tol: float = 1e-9, search=None) -> Q1Result:
+    """Q1 of a wrench set (N, 6), the same value as :func:`q1_reference` (up to rounding), computed
+    on small subsets of the hull (:func:`synmandex_data.metrics.wrench_hull.q1_exact_value`).
+
+    Positive when the origin is strictly inside the hull, <= 0 otherwise (the most violated facet
+    plane); Q1 = 0 with a reason for sets spanning less than 6-D. ``search``: precomputed
+    support-function search of this set (``q1_batch`` runs it for all sets at once).
+    """
+    w = _wrench_array(wrenches)
+    bad = _degenerate(w, rank_tol)
+    if bad is not None:
+        return bad
+    try:
+        return Q1Result(q1_exact_value(w, search))
+    except QhullError as exc:  # the full-hull fallback failed too: as the reference reports it
+        return Q1Result(0.0, f"degenerate: qhull failed ({str(exc).splitlines()[0]})")
 
 
 def ferrari_canny_q1(
@@ -167,6 +205,7 @@ def ferrari_canny_q1(
     torque_scale: float | None = None,
     center: np.ndarray | None = None,
     outward: bool = True,
+    reference: bool = False,
 ) -> Q1Result:
     """L1 Ferrari-Canny Q1 of point contacts with Coulomb friction (see module docstring).
 
@@ -177,9 +216,10 @@ def ferrari_canny_q1(
         n_edges: friction-cone edges (8 in the paper).
         torque_scale: length (m) dividing torques; use the object's max radius from its centre.
         center: torque reference point (object centre of mass), default the frame origin.
+        reference: compute with the full hull (:func:`q1_reference`) instead of the subset method.
     """
     w = friction_cone_wrenches(points, normals, mu, n_edges, torque_scale, center, outward)
-    return q1_from_wrenches(w)
+    return q1_reference(w) if reference else q1_from_wrenches(w)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -286,8 +326,20 @@ def summarize(metrics: Sequence[GraspMetrics]) -> dict:
 # Process-pool batch evaluation (Q1 is an admission metric, computed off the optimizer's path).
 # ----------------------------------------------------------------------------------------------
 def _q1_task(args) -> Q1Result:
-    points, normals, mu, n_edges, torque_scale, center = args
-    return ferrari_canny_q1(points, normals, mu, n_edges, torque_scale, center)
+    wrenches, search, reference = args
+    return q1_reference(wrenches) if reference else q1_from_wrenches(wrenches, search=search)
+
+
+def _batched_searches(wrenches: list[np.ndarray], block: int = 64) -> list:
+    """Support-function searches of the sets that can hold a 6-D ball, ``block`` sets at a time."""
+    out: list = [None] * len(wrenches)
+    idx = [i for i, w in enumerate(wrenches) if len(w) > WRENCH_DIM]
+    for start in range(0, len(idx), block):
+        part = idx[start:start + block]
+        u, h = min_support_search_batch([wrenches[i] for i in part])
+        for j, i in enumerate(part):
+            out[i] = (u[j], h[j])
+    return out
 
 
 def q1_batch(
@@ -300,8 +352,12 @@ def q1_batch(
     chunksize: int = 8,
     executor: Executor | None = None,
     start_method: str | None = None,
+    reference: bool = False,
 ) -> list[Q1Result]:
     """Q1 of many contact sets ``[(points (K, 3), normals (K, 3)), ...]``, in input order.
+
+    The wrenches and the support-function search of the subset method are computed here for all
+    sets at once (vectorised); the per-set hull work runs inline or in the pool.
 
     Args:
         workers: processes (default: CPU count); 1 runs inline.
@@ -311,6 +367,7 @@ def q1_batch(
             platform has it: workers only run numpy/scipy (no torch/OpenMP), and fork avoids
             ``spawn`` re-importing the caller's ``__main__`` (and torch) in every worker, which
             costs seconds per pool. Pass ``"spawn"`` if the caller holds locks in threads.
+        reference: use the full-hull :func:`q1_reference` (for comparisons and benchmarks).
     """
     sets = list(contact_sets)
     if isinstance(torque_scale, (list, tuple, np.ndarray)):
@@ -319,7 +376,9 @@ def q1_batch(
         scales = [float(s) for s in torque_scale]
     else:
         scales = [torque_scale] * len(sets)
-    tasks = [(np.asarray(p), np.asarray(n), mu, n_edges, s, center) for (p, n), s in zip(sets, scales)]
+    wrenches = [friction_cone_wrenches(p, n, mu, n_edges, s, center) for (p, n), s in zip(sets, scales)]
+    searches = [None] * len(sets) if reference else _batched_searches(wrenches)
+    tasks = [(w, h, reference) for w, h in zip(wrenches, searches)]
     if executor is not None:
         return list(executor.map(_q1_task, tasks, chunksize=max(1, chunksize)))
     workers = (os.cpu_count() or 1) if workers is None else int(workers)

@@ -138,6 +138,6 @@ def test_q1_batch_pool_matches_inline():
     sets = [sphere_contacts(rng.normal(size=(k, 3))) for k in (4, 5, 6, 4, 12, 2)]
     inline = q1_batch(sets, mu=0.5, workers=1, torque_scale=R)
     pooled = q1_batch(sets, mu=0.5, workers=2, torque_scale=R, chunksize=2)
-    assert [r.q1 for r in inline] == [r.q1 for r in pooled]
+    assert [r.q1 for r in inline] == pytest.approx([r.q1 for r in pooled], abs=1e-12)
     assert inline[-1].q1 == 0.0 and inline[-1].reason  # two contacts: degenerate
-    assert inline[0].q1 == ferrari_canny_q1(*sets[0], 0.5, torque_scale=R).q1
+    assert inline[0].q1 == pytest.approx(ferrari_canny_q1(*sets[0], 0.5, torque_scale=R).q1, abs=1e-12)
