@@ -4,7 +4,7 @@ checkpoint: ???
 split: heldout            # heldout | seen (= the manifest's train objects)
 objects: null             # a mesh folder: evaluate its entries instead of manifest objects
 object_ids: null          # explicit object ids (of the split, or entries of `objects`)
-num_objects: null         # first N objects of the split (null: all)
+num_objects: null         # first N objects: of reference_dataset's objects in the split when given, else of the split
 yaws: null                # table yaws (rad) per object; null: the reference demos' yaws, else [0.0]
 episodes_per_yaw: 1
 num_envs: 2               # parallel worker envs (one process each on physx_cpu)
@@ -19,6 +19,7 @@ object_yaw_noise: 0.0     # rad, uniform, per episode
 robot_init_qpos_noise: 0.0  # rad, Gaussian
 seed: 0
 device: auto
+num_threads: auto         # torch CPU threads for the policy (auto: half the cores)
 strips: 2                 # PNG frame strips of up to this many successes and this many failures
 strip_every: 10           # control steps between strip frames
 env_id: SynManDex-Lift-v0

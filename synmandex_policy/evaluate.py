@@ -42,7 +42,8 @@ class EvalConfig:
     """"seen"/"train" or "heldout": manifest objects of that split"""
     object_ids: list[str] | None = None
     num_objects: int | None = None
-    """first N objects of the split (None: all)"""
+    """first N objects (of the reference demos' objects in the split when a reference is given, else of the
+    split; None: all)"""
     object_dir: str | None = None
     """a mesh folder: evaluate its entries (with ``object_ids``, those entries) instead of manifest objects"""
     yaws: list[float] | None = None
@@ -61,6 +62,8 @@ class EvalConfig:
     robot_init_qpos_noise: float = 0.0
     seed: int = 0
     device: str = "auto"
+    num_threads: int | str | None = "auto"
+    """torch CPU threads for the policy (auto: half the cores; the env workers use the rest)"""
     strips: int = 2
     """PNG frame strips of up to this many successful and this many failed episodes"""
     strip_every: int = 10
@@ -97,8 +100,11 @@ def _episode_rows(root: str | Path) -> list[dict]:
     return [json.loads(line) for line in text.splitlines() if line.strip()]
 
 
-def select_objects(cfg: EvalConfig) -> tuple[list[str], list[str] | None]:
-    """(objects to evaluate, the env's object pool or None for mesh-folder objects)."""
+def select_objects(cfg: EvalConfig, demos: dict[str, list[Demo]] | None = None) -> tuple[list[str], list[str] | None]:
+    """(objects to evaluate, the env's object pool or None for mesh-folder objects).
+
+    Explicit ``object_ids`` win; else, with reference demos, the demo objects of the split (e.g. a
+    training set's objects for ``split=seen``); else the split's first ``num_objects`` (or all)."""
     if cfg.object_dir:
         from synmandex_envs.objects.source import folder_entries
 
@@ -117,7 +123,10 @@ def select_objects(cfg: EvalConfig) -> tuple[list[str], list[str] | None]:
     from synmandex_envs.objects import list_objects
 
     pool = [r.object_id for r in list_objects(SPLITS[cfg.split])]
-    objects = list(cfg.object_ids) if cfg.object_ids else pool[: cfg.num_objects] if cfg.num_objects else pool
+    in_split = set(pool)
+    with_demos = [o for o in (demos or {}) if o in in_split]
+    default = with_demos or pool
+    objects = list(cfg.object_ids) if cfg.object_ids else default[: cfg.num_objects] if cfg.num_objects else default
     missing = sorted(set(objects) - set(pool))
     if missing:
         raise EvaluationError(f"object_ids {missing[:5]} are not in split {cfg.split!r}")
@@ -195,10 +204,14 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
 
     device = torch.device("cuda" if cfg.device == "auto" and torch.cuda.is_available() else
                           ("cpu" if cfg.device == "auto" else cfg.device))
+    if device.type == "cpu" and cfg.num_threads is not None:
+        import os
+
+        torch.set_num_threads(max(1, (os.cpu_count() or 2) // 2) if cfg.num_threads == "auto" else int(cfg.num_threads))
     policy, info, trainer = load_policy(cfg.checkpoint, device)
     _check_robot(info.joint_names)
-    objects, pool = select_objects(cfg)
     demos = load_demos(cfg.reference_dataset, info.joint_names) if cfg.reference_dataset else {}
+    objects, pool = select_objects(cfg, demos)
     jobs = closed_loop_jobs(cfg, objects, pool, demos)
     _mark_strips(jobs, cfg.strips)
     actor = policy_actor(policy, cfg.execute_steps, cfg.action_mode, device)
