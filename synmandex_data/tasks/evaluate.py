@@ -127,7 +127,7 @@ class _Runner:
 
     def env_kwargs(self, p: Protocol) -> Protocol:
         extra = dict(self.job.protocol_env.get(p.name, {}))
-        return Protocol(p.name, p.suite, p.label, p.env_id, {**p.env_kwargs, **extra}, p.hands, p.build)
+        return Protocol(p.name, p.suite, p.label, p.env_id, {**p.env_kwargs, **extra}, p.hands, p.build, p.holder)
 
     def solved(self, side: str, extra_points=None, key: str | None = None):
         key = key or side
@@ -265,8 +265,13 @@ def summarize(out_dir: str | Path, protocols: list[str]) -> dict:
             "main_failure": max(fails, key=fails.get) if fails else "",
             "failures": dict(sorted(fails.items(), key=lambda kv: -kv[1])),
             "slip_cm": 100.0 * float(np.mean(slips)) if slips else None,
-            "final_check_pct": (100.0 * np.mean([bool(r.get("info", {}).get("final_check", False)) for r in rs])
-                                if any("final_check" in r.get("info", {}) for r in rs) else None),
+            # the paper's final force-closure / lift check: held lifted by the holding hand alone at the
+            # end, with force closure of its contacts (keyframe-invalid trials fail it)
+            "final_check_pct": (100.0 * np.mean([bool(r.get("info", {}).get("final_check", False))
+                                                 and bool(r.get("info", {}).get("final_fc", False)) for r in rs])
+                                if any("final_fc" in r.get("info", {}) for r in rs) else None),
+            "final_fc_pct": (100.0 * np.mean([bool(r.get("info", {}).get("final_fc", False)) for r in rs])
+                             if any("final_fc" in r.get("info", {}) for r in rs) else None),
         }
     return table
 

@@ -87,6 +87,8 @@ class Protocol:
     env_kwargs: dict = field(default_factory=dict)
     hands: tuple[str, ...] = BIMANUAL
     build: Callable[[MotionBuilder, np.ndarray, Context, TransitionConfig], Sequence] | None = None
+    holder: str | None = None
+    """the hand that must hold the object alone at the end (its final force closure is checked)"""
 
     @property
     def bimanual(self) -> bool:
@@ -176,9 +178,9 @@ def _ingrasp(mb, q, ctx, cfg) -> Sequence:
 
 PROTOCOLS: dict[str, Protocol] = {p.name: p for p in (
     Protocol("handover_l2r", "Bimanual handover", "self handover, left -> right release", "SynManDex-Handover-v0",
-             {"release_side": "left"}, BIMANUAL, _handover("left")),
+             {"release_side": "left"}, BIMANUAL, _handover("left"), "right"),
     Protocol("handover_r2l", "Bimanual handover", "self handover, right -> left release", "SynManDex-Handover-v0",
-             {"release_side": "right"}, BIMANUAL, _handover("right")),
+             {"release_side": "right"}, BIMANUAL, _handover("right"), "left"),
     Protocol("pick_zone", "Pick-and-place", "tabletop pick -> target zone", "SynManDex-PickPlace-v0",
              {"protocol": "target_zone"}, RIGHT, _pick_zone),
     Protocol("pick_offhand", "Pick-and-place", "offhand support -> placement", "SynManDex-PickPlace-v0",
@@ -186,7 +188,7 @@ PROTOCOLS: dict[str, Protocol] = {p.name: p for p in (
     Protocol("pick_bin", "Pick-and-place", "cluttered pickup -> bin drop", "SynManDex-PickPlace-v0",
              {"protocol": "bin_drop"}, RIGHT, _pick_bin),
     Protocol("ingrasp", "In-grasp", "left holds, right pushes", "SynManDex-InGrasp-v0",
-             {"stabilizing_side": "left"}, BIMANUAL, _ingrasp),
+             {"stabilizing_side": "left"}, BIMANUAL, _ingrasp, "left"),
 )}
 
 

@@ -34,6 +34,8 @@ from synmandex_data.records import RefinedGrasp
 from .motions import MotionBuilder, MotionError
 from .protocols import Context, Protocol, TransitionConfig
 
+MAX_FC_CONTACTS = 16
+"""strongest simulated contact points used in the final force-closure check"""
 ENV_DEFAULTS = dict(obs_mode="state", control_mode="pd_joint_pos", sim_backend="physx_cpu",
                     max_episode_steps=100_000)
 
@@ -285,9 +287,34 @@ class ObjectTrials:
         except SimulationError as err:
             return TransitionOutcome(False, "sim_unstable", {"error": str(err)}, actions, seq.bounds, frames)
         summary = {k: _to_float(v) for k, v in info.items() if torch.is_tensor(v) and v.numel() == u.num_envs}
+        if protocol.holder is not None:
+            summary.update(self.final_force_closure(u, protocol.holder))
         success = bool(summary.get("success", False))
         return TransitionOutcome(success, "none" if success else u.failure_names(info)[0], summary, actions,
                                  seq.bounds, frames)
+
+
+    def final_force_closure(self, u, side: str) -> dict:
+        """Ferrari-Canny Q1 (the refinement's metric settings) of ``side``'s simulated contacts with the
+        object now (object frame, torques about its centre of mass): ``final_q1``, ``final_fc``,
+        ``final_contacts``."""
+        from synmandex_data.grasp.metrics import ferrari_canny_q1
+        from synmandex_data.grasp.refine import RefineConfig
+
+        pts, nrm, imp = u._contact.contact_points(side)
+        keep = np.argsort(-imp)[:MAX_FC_CONTACTS]  # the hull of K points x 8 cone edges grows fast with K
+        pts, nrm = pts[keep], nrm[keep]
+        out = {"final_contacts": int(len(imp)), "final_q1": 0.0, "final_fc": False}
+        if len(pts) < 2:
+            return out
+        tf = np.linalg.inv(u.obj.pose.to_transformation_matrix()[0].cpu().numpy().astype(np.float64))
+        local, normals = pts @ tf[:3, :3].T + tf[:3, 3], nrm @ tf[:3, :3].T
+        mcfg = RefineConfig().metrics
+        radius = float(np.linalg.norm(self.asset.mesh.vertices - self.asset.com, axis=1).max())
+        q1 = ferrari_canny_q1(local, normals, mu=float(mcfg.mu), n_edges=int(mcfg.n_edges), torque_scale=radius,
+                              center=np.asarray(self.asset.com, dtype=np.float64))
+        out.update(final_q1=float(q1.q1), final_fc=bool(q1.force_closure))
+        return out
 
 
 def _obj_pose(u) -> np.ndarray:

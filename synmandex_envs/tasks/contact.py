@@ -51,6 +51,35 @@ class RobotObjectContact:
                 hit[s] = True
         return {name: torch.tensor([hit[s]], device=env.device) for s, name in enumerate(SIDES)}
 
+    def contact_points(self, side: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """CPU, one env: PhysX contact points between ``side``'s links ("left" / "right" hand, or "robot"
+        for the other links) and the actor: world positions (K, 3) m, unit normals (K, 3) pointing out
+        of the actor, impulse magnitudes (K,) N s (points with no impulse are dropped)."""
+        env = self.env
+        if env.gpu_sim_enabled:
+            raise RuntimeError("contact_points reads the CPU contact list (physx_cpu, one env)")
+        want = SIDES.index(side)
+        centre = self.actor.pose.p[0].cpu().numpy().astype(np.float64)
+        pts, nrm, imp = [], [], []
+        for c in env.scene.px.get_contacts():
+            e0, e1 = c.bodies[0].entity, c.bodies[1].entity
+            other = e1 if e0 is self._obj_entity else e0 if e1 is self._obj_entity else None
+            if other is None or self._entity_side.get(other) != want:
+                continue
+            for p in c.points:
+                mag = float(np.linalg.norm(p.impulse))
+                if mag <= self.min_impulse:
+                    continue
+                x, n = np.asarray(p.position, dtype=np.float64), np.asarray(p.normal, dtype=np.float64)
+                n = n / max(np.linalg.norm(n), 1e-12)
+                # PhysX's normal sign depends on the pair order: orient it away from the actor's centre
+                pts.append(x)
+                nrm.append(n if np.dot(n, x - centre) >= 0 else -n)
+                imp.append(mag)
+        if not pts:
+            return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
+        return np.array(pts), np.array(nrm), np.array(imp)
+
     def _touching_gpu(self) -> dict[str, torch.Tensor]:
         env = self.env
         px = env.scene.px

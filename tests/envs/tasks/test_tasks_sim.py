@@ -151,6 +151,12 @@ def test_possession_start_sets_robot_and_object_and_holds(envs):
     assert bool(info["left_touching"]) and not bool(info["right_touching"]) and bool(info["is_lifted"])
     assert float(torch.linalg.norm(u.obj.pose.p - p0)) < 5e-3
     assert bool(info["possessed"]) and float(info["slip"]) < 5e-3
+    # the contact points are where the object sits on the hand, normals pointing out of the object (down)
+    pts, nrm, imp = u._contact.contact_points("left")
+    assert len(pts) >= 3 and (imp > 0).all() and np.allclose(np.linalg.norm(nrm, axis=1), 1.0)
+    bottom = float(u.obj.pose.p[0, 2]) - float(u.start_height[0])  # the object's base (it rests at start_height)
+    assert np.abs(pts[:, 2] - bottom).max() < 0.01 and (nrm[:, 2] < -0.9).all()
+    assert len(u._contact.contact_points("right")[0]) == 0
     assert u.failure_names(info) == ["no_transition"]  # the right hand never pushed
     env.reset(seed=0)  # a table reset clears the possession targets
     assert u.possession_targets is None
