@@ -4,7 +4,9 @@ demonstrations -> a LeRobot v3 dataset (DESIGN.md "Data flow"; paper Algorithm 1
 Per object (one job of :func:`synmandex_data.runner.run_objects`, resumable):
 
 1. seeds by ``source``: ``random`` (the Optimization-only baseline), ``human_prior`` (SynManDex-Human
-   samples -> GeoRT-style retargeting) or ``retarget_only`` (the same retargeted seeds, not refined);
+   samples -> GeoRT-style retargeting), ``retarget_only`` (the same retargeted seeds, not refined) or
+   ``taxonomy`` (the taxonomy synthesizer's pre-grasps -> retargeting: the prior's training
+   distribution itself, no checkpoint needed);
 2. refinement (``refine`` config) -> :class:`~synmandex_data.records.RefinedGrasp` s with Table-2
    metrics and static failure labels (retarget-only seeds are scored as they are);
 3. execution (``execute`` config, :mod:`synmandex_data.execute.stage`): keyframes, IK, planned
@@ -26,7 +28,7 @@ import numpy as np
 
 from synmandex_data.records import SEED_SOURCES, FailureReason, RefinedGrasp
 
-SOURCES = ("human_prior", "random", "retarget_only")
+SOURCES = ("human_prior", "random", "retarget_only", "taxonomy")
 
 
 class GenerateError(ValueError):
@@ -50,7 +52,7 @@ class GenerateJob:
     def __post_init__(self):
         if self.source not in SOURCES:
             raise GenerateError(f"source must be one of {SOURCES}, got {self.source!r}")
-        if self.source != "random" and not Path(str(self.prior.get("checkpoint", ""))).is_file():
+        if self.source in ("human_prior", "retarget_only") and not Path(str(self.prior.get("checkpoint", ""))).is_file():
             raise GenerateError(f"source={self.source} needs a trained SynManDex-Human checkpoint: "
                                 f"prior.checkpoint={self.prior.get('checkpoint')!r} is not a file (train one with "
                                 f"`python -m synmandex_data corpus` and `python -m synmandex_data train-prior`)")
@@ -81,7 +83,8 @@ class GenerateJob:
         rcfg = RefineConfig.from_dict({**self.refine, "hands": list(self.hands), "n_seeds": int(self.n_seeds)})
         models = cached_hand_models(tuple(rcfg.hands), self.device)
         t0 = time.perf_counter()
-        seeds = None if self.source == "random" else self._prior_seeds(asset, seed)
+        seeds = {"random": lambda: None, "taxonomy": lambda: self._taxonomy_seeds(asset, seed)}.get(
+            self.source, lambda: self._prior_seeds(asset, seed))()
         t_seed = time.perf_counter() - t0
         if seeds is not None and not seeds:
             return [], {"seed_s": t_seed}
@@ -92,20 +95,32 @@ class GenerateJob:
             grasps = refine_object(asset, models, rcfg, self.device, seeds=seeds, rng_seed=seed).grasps
         return grasps, {"seed_s": t_seed, "refine_s": time.perf_counter() - t0}
 
+    def _retarget(self, records, seed: int, source: str):
+        from synmandex_data.retarget.commands import RetargetConfig, retarget_models, retarget_object
+
+        bimanual = len({h.split("_")[-1] for h in self.hands}) == 2
+        rcfg = RetargetConfig.from_dict({**self.retarget, "hands": list(self.hands), "bimanual": bimanual,
+                                         "source": source})
+        return retarget_object(records, retarget_models(rcfg), rcfg, seed)[: int(self.n_seeds)]
+
+    def _taxonomy_seeds(self, asset, seed: int):
+        """Seeds from the taxonomy synthesizer itself (the prior's training corpus, no model)."""
+        from synmandex_data.human_prior.corpus import synthesize_object
+
+        synth = dict(self.prior.get("taxonomy") or {})
+        return self._retarget(synthesize_object(asset, synth or None, rng=seed), seed, "taxonomy")
+
     def _prior_seeds(self, asset, seed: int):
         from synmandex_data.human_prior.commands import SampleConfig, cached_prior, sample_object
-        from synmandex_data.retarget.commands import RetargetConfig, retarget_models, retarget_object
 
         prior = cached_prior(str(self.prior["checkpoint"]), dict(self.prior.get("bps") or {}), self.device)
         sides = sorted({h.split("_")[-1] for h in self.hands})
-        base = {k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps")} | {"n": int(self.n_seeds)}
+        base = {k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps", "taxonomy")} | {"n": int(self.n_seeds)}
         if len(sides) == 1:
             records = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": sides[0]}), seed)
         else:
             records = paired_samples(prior, asset, base, seed)
-        rcfg = RetargetConfig.from_dict({**self.retarget, "hands": list(self.hands), "bimanual": len(sides) == 2,
-                                         "source": "human_prior" if self.source == "human_prior" else "retarget_only"})
-        return retarget_object(records, retarget_models(rcfg), rcfg, seed)[: int(self.n_seeds)]
+        return self._retarget(records, seed, self.source)
 
 
 def paired_samples(prior, asset, base: dict, seed: int) -> list:

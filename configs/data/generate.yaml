@@ -8,10 +8,11 @@ defaults:
   - _self_
 
 objects: {split: train, n_objects: 3, object_ids: null, object_dir: null}   # object_dir: a mesh folder (one object per sub-folder / file)
-source: random            # human_prior | random (Optimization-only) | retarget_only (seeds not refined)
+source: random            # human_prior | random (Optimization-only) | retarget_only (seeds not refined) | taxonomy (corpus synthesizer, no checkpoint)
 hands: [xhand_right]      # one hand (unimanual, the other arm stays home) or [xhand_left, xhand_right]
 n_seeds: 48               # candidates per object (the paper's budget is 240)
-prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
+prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20,
+        taxonomy: null}   # taxonomy: CorpusConfig overrides for source=taxonomy (null: its defaults)
 execute:
   object_xy: [0.0, 0.0]   # where the object rests on the table (world, m)
   yaws: [0.0, 0.5236, 1.0472, 1.5708, 2.0944, 2.618, 3.1416, -2.618, -2.0944, -1.5708, -1.0472, -0.5236]  # candidate table yaws (rad)
