@@ -3,14 +3,17 @@
 A left grasp and a right grasp of the same object, each placed at the same table yaw with its own
 valid IK solution (the other arm at home), make a two-hand keyframe when the merged configuration
 (left arm + hand from the left solution, right arm + hand from the right one) passes the full
-collision check (left-right, self, table, arm-object margins of the IK config). Pairs are taken
-best summed Q1 first, each grasp in at most one pair.
+collision check (left-right, self, table, arm-object margins of the IK config) AND its two hands keep
+``hand_margin`` m between their collision spheres: the IK's left-right check leaves hand-vs-hand pairs
+to the grasp stage (the inter-hand term of a bimanual refinement), but two one-hand grasps were
+refined apart and may overlap. Pairs are taken best summed Q1 first, each grasp in at most one pair.
 """
 from __future__ import annotations
 
 import dataclasses
 
 import numpy as np
+import torch
 
 from synmandex_data.execute.keyframes import Keyframe
 from synmandex_data.execute.phases import hand_slices
@@ -27,6 +30,22 @@ def merge_configurations(q_left: np.ndarray, q_right: np.ndarray) -> np.ndarray:
     return q
 
 
+HAND_MARGIN = 0.005
+"""m, least clearance between the two hands' collision spheres of a paired keyframe"""
+
+
+def hand_clearance(collision, q: np.ndarray) -> np.ndarray:
+    """(B,) least clearance (m) between left-hand and right-hand collision spheres at ``q`` (B, 36)."""
+    with torch.no_grad():
+        c = collision.spheres(torch.as_tensor(np.asarray(q), dtype=collision.dtype, device=collision.device))
+    hand = ~collision.sphere_is_arm
+    left = torch.nonzero(hand & (collision.sphere_side == 0)).flatten()
+    right = torch.nonzero(hand & (collision.sphere_side == 1)).flatten()
+    r = collision.radii
+    d = torch.cdist(c[:, left], c[:, right]) - r[left][:, None] - r[right][None, :]
+    return d.flatten(1).amin(1).cpu().numpy()
+
+
 def pair_grasp(left: RefinedGrasp, right: RefinedGrasp, il: int, ir: int) -> RefinedGrasp:
     """A two-hand RefinedGrasp from two one-hand ones (per-hand metrics kept in ``extras``)."""
     metrics = {"left": dataclasses.asdict(left.metrics) if left.metrics is not None else None,
@@ -36,8 +55,8 @@ def pair_grasp(left: RefinedGrasp, right: RefinedGrasp, il: int, ir: int) -> Ref
 
 
 def pair_keyframes(left: list[Solved], right: list[Solved], left_grasps: list[RefinedGrasp],
-                   right_grasps: list[RefinedGrasp], collision, margins, points_of, max_pairs: int
-                   ) -> list[tuple[Keyframe, object]]:
+                   right_grasps: list[RefinedGrasp], collision, margins, points_of, max_pairs: int,
+                   hand_margin: float = HAND_MARGIN) -> list[tuple[Keyframe, object]]:
     """Up to ``max_pairs`` compatible (two-hand keyframe, merged IK solution) pairs.
 
     ``collision``: a :class:`~synmandex_data.execute.collision.RobotSphereModel`; ``points_of(keyframe)``:
@@ -47,7 +66,9 @@ def pair_keyframes(left: list[Solved], right: list[Solved], left_grasps: list[Re
         ls = [s for s in left if s.keyframe.object_yaw == yaw]
         rs = [s for s in right if s.keyframe.object_yaw == yaw]
         qs = np.stack([merge_configurations(a.sol.q, b.sol.q) for a in ls for b in rs])
-        ok = collision.is_collision_free(qs, points_of(ls[0].keyframe), margins).reshape(len(ls), len(rs))
+        ok = collision.is_collision_free(qs, points_of(ls[0].keyframe), margins) & (hand_clearance(collision, qs)
+                                                                                     >= hand_margin)
+        ok = ok.reshape(len(ls), len(rs))
         cand = [(_q1(left_grasps[a.grasp_index]) + _q1(right_grasps[b.grasp_index]), i, j)
                 for i, a in enumerate(ls) for j, b in enumerate(rs) if ok[i, j]]
         for score, i, j in sorted(cand, reverse=True):

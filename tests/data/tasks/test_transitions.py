@@ -188,6 +188,18 @@ def test_pairing_is_greedy_by_summed_q1_uses_each_grasp_once_and_checks_collisio
     got = [kf.grasp.extras["paired_from"]["left"] for kf, _ in
            pair_keyframes(left, right, left_g, right_g, collision, None, lambda kf: None, max_pairs=10)]
     assert 1 not in got and got == [0]
+    # nor one whose left hand sits on the right hand (the IK's left-right check leaves hands alone)
+    from synmandex_data.tasks.pairing import hand_clearance
+
+    mb = MotionBuilder()
+    onto = mb.translate(home, ["left"], mb.hand_root(home, "right")[:3, 3] - mb.hand_root(home, "left")[:3, 3]
+                        + [0.0, 0.0, 0.02], 8)[-1]
+    assert hand_clearance(collision, merge_configurations(onto, home)[None])[0] < 0
+    assert hand_clearance(collision, home[None])[0] > 0.1
+    left[1].sol = dataclasses.replace(left[1].sol, q=onto)
+    got = [kf.grasp.extras["paired_from"]["left"] for kf, _ in
+           pair_keyframes(left, right, left_g, right_g, collision, None, lambda kf: None, max_pairs=10)]
+    assert got == [0]
     # different yaws never pair
     right_y = [_solved("right", 0, home, yaw=1.57)]
     right_y[0].sol = right[0].sol
