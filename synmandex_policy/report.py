@@ -45,7 +45,9 @@ def _fmt(v: Any, digits: int = 3) -> str:
 
 def markdown(report: dict[str, Any]) -> str:
     """The report as markdown: overall rows (closed loop, open loop) and the per-object table."""
-    lines = [f"# Evaluation: policy `{report['policy']}` ({report['config']['split']} split)", "",
+    cfg = report["config"]
+    where = f"objects of {cfg['object_dir']}" if cfg.get("object_dir") else f"{cfg['split']} split"
+    lines = [f"# Evaluation: policy `{report['policy']}` ({where})", "",
              f"checkpoint `{report['config']['checkpoint']}`, trained epochs {report.get('trained_epochs')}, "
              f"execute {report['config']['execute_steps']} of each 16-step chunk, max {report['config']['max_steps']} "
              f"steps", "", "| protocol | episodes | success % | avg L2 (rad) | drift (rad) |", "|---|---|---|---|---|"]
