@@ -10,7 +10,9 @@ defaults:
 
 objects: {split: heldout, n_objects: 12, object_ids: null, object_dir: null}
 protocols: [handover_l2r, handover_r2l, pick_zone, pick_offhand, pick_bin, ingrasp]
-source: random            # keyframe source: random (Optimization-only) | human_prior | retarget_only
+source: random            # keyframe source: random (Optimization-only) | human_prior | retarget_only | taxonomy
+                          #   | taxonomy_unrefined (taxonomy pre-grasps retargeted, not refined: Retarget-only analogue)
+admitted_only: true       # trial keyframes only from statically admitted grasps (false: any, e.g. Table 6 rows)
 n_seeds: 24               # one-hand candidates per hand and object
 trials_per_object: 2      # executable keyframes per protocol and object (best Q1 first)
 two_hand: [joint, paired] # two-hand keyframe sources, in order: refined together | paired from one-hand ones

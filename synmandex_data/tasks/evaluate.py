@@ -32,6 +32,9 @@ from .protocols import PROTOCOLS, Protocol, TransitionConfig, get_protocol
 
 SIDE_HAND = {"left": ["xhand_left"], "right": ["xhand_right"], "both": ["xhand_left", "xhand_right"]}
 TWO_HAND_SOURCES = ("joint", "paired")
+UNREFINED = "taxonomy_unrefined"
+"""keyframe source of the Retarget-only analogue without a prior checkpoint: the taxonomy synthesizer's
+pre-grasps retargeted (``source=taxonomy`` seeds) and scored as they are, not refined"""
 
 
 class TaskEvalError(ValueError):
@@ -58,6 +61,7 @@ class TaskEvalJob:
     save_episodes: int = 1
     record: bool = False
     two_hand: list = field(default_factory=lambda: list(TWO_HAND_SOURCES))
+    admitted_only: bool = True
 
     def __post_init__(self):
         for name in self.protocols:
@@ -66,18 +70,28 @@ class TaskEvalJob:
             raise TaskEvalError(f"two_hand must list sources of {TWO_HAND_SOURCES}, got {self.two_hand}")
         from synmandex_data.pipeline import GenerateJob
 
-        GenerateJob(out_dir=self.out_dir, source=self.source, hands=["xhand_right"], n_seeds=self.n_seeds,
-                    refine=self.refine, execute=self.execute, prior=self.prior, retarget=self.retarget)  # validates
+        GenerateJob(out_dir=self.out_dir, source="taxonomy" if self.source == UNREFINED else self.source,
+                    hands=["xhand_right"], n_seeds=self.n_seeds, refine=self.refine, execute=self.execute,
+                    prior=self.prior, retarget=self.retarget)  # validates the source
 
     def grasps(self, asset, side: str, seed: int) -> list[RefinedGrasp]:
         """Refined grasps of one hand (``side`` left / right) or of both hands together (``both``) from the
         generator's seeding + refinement (the ``generate`` path)."""
         from synmandex_data.pipeline import GenerateJob
 
-        job = GenerateJob(out_dir=self.out_dir, source=self.source, hands=SIDE_HAND[side], n_seeds=self.n_seeds,
-                          refine=self.refine, execute=self.execute, prior=self.prior, retarget=self.retarget,
-                          device=self.device)
-        return job._grasps(asset, seed)[0]
+        unrefined = self.source == UNREFINED
+        job = GenerateJob(out_dir=self.out_dir, source="taxonomy" if unrefined else self.source, hands=SIDE_HAND[side],
+                          n_seeds=self.n_seeds, refine=self.refine, execute=self.execute, prior=self.prior,
+                          retarget=self.retarget, device=self.device)
+        if not unrefined:
+            return job._grasps(asset, seed)[0]
+        from synmandex_data.grasp.refine import RefineConfig, cached_hand_models
+        from synmandex_data.pipeline import score_unrefined
+
+        rcfg = RefineConfig.from_dict({**self.refine, "hands": SIDE_HAND[side], "n_seeds": int(self.n_seeds)})
+        seeds = job._taxonomy_seeds(asset, seed)
+        return score_unrefined(asset, cached_hand_models(tuple(rcfg.hands), self.device), rcfg, self.device,
+                               seeds) if seeds else []
 
     def __call__(self, ref, seed: int) -> dict:
         from synmandex_data.execute.stage import ExecuteConfig
@@ -92,7 +106,9 @@ class TaskEvalJob:
                               object_dir=ref.object_dir, device=self.device, env_kwargs=self.env, record=self.record)
         rows, funnel, episodes = [], {}, []
         try:
-            grasps = {"right": self.grasps(asset, "right", seed)}
+            grasps = {}
+            if any(not p.bimanual for p in protos) or (any(p.bimanual for p in protos) and "paired" in self.two_hand):
+                grasps["right"] = self.grasps(asset, "right", seed)
             if any(p.bimanual for p in protos):
                 if "paired" in self.two_hand:
                     grasps["left"] = self.grasps(asset, "left", seed)
@@ -132,7 +148,7 @@ class _Runner:
     def solved(self, side: str, extra_points=None, key: str | None = None):
         key = key or side
         if key not in self._solved:
-            admitted = [g for g in self.grasps[side] if g.failure is None]
+            admitted = [g for g in self.grasps[side] if g.failure is None or not self.job.admitted_only]
             valid, failures = self.trials.solve(admitted, self.seed, extra_points)
             self._solved[key] = (admitted, valid)
             self.funnel[f"{key}_ik_valid_grasps"] = len({v.grasp_index for v in valid})
@@ -297,7 +313,8 @@ def _job(c: dict) -> TaskEvalJob:
                        protocol_env=dict(c.get("protocol_env") or {}), prior=dict(c.get("prior") or {}),
                        retarget=dict(c.get("retarget") or {}), device=str(c.get("device", "cpu")),
                        save_episodes=int(c.get("save_episodes", 1)), record=bool(c.get("record", False)),
-                       two_hand=[str(x) for x in c.get("two_hand", TWO_HAND_SOURCES)])
+                       two_hand=[str(x) for x in c.get("two_hand", TWO_HAND_SOURCES)],
+                       admitted_only=bool(c.get("admitted_only", True)))
 
 
 def run_task_eval(c: dict) -> dict:
