@@ -123,3 +123,14 @@ def test_ddp_two_cpu_processes(toy_dataset, tmp_path, tiny_policy):
     # 96 frames split over 2 ranks -> 48 per rank -> 3 steps of 16 per epoch
     assert summary["world_size"] == 2 and summary["steps"] == 6 and summary["ranks_in_sync"] is True
     assert read_checkpoint(out / "checkpoints" / "last.pt")["trainer"]["world_size"] == 2
+
+
+@pytest.mark.slow
+def test_wandb_offline_run(toy_dataset, tmp_path, tiny_policy, monkeypatch):
+    monkeypatch.setenv("WANDB_MODE", "offline")
+    monkeypatch.setenv("WANDB_SILENT", "true")
+    result = train(make_config("pointnet", **tiny_policy),
+                   run_cfg(toy_dataset, tmp_path / "run", epochs=1, max_steps=2, wandb_mode="offline"))
+    assert result.steps == 2
+    runs = list((tmp_path / "run" / "wandb").glob("offline-run-*"))
+    assert len(runs) == 1 and any(runs[0].glob("*.wandb"))
