@@ -14,6 +14,7 @@ from typing import Any
 
 from synmandex_data.config import plain
 
+from .anchors import CorpusReferences, load_seed_anchors
 from .config import DiversityConfig, MetricsConfigError
 from .evaluate import evaluate_row
 
@@ -55,11 +56,18 @@ def run_diversity(c: dict) -> dict:
     for label, folder in rows:
         if not Path(folder).is_dir():
             raise MetricsConfigError(f"row {label!r}: {folder} is not a folder of refine results")
+    refs = None
+    if c.get("corpus_dir"):
+        refs = CorpusReferences(c["corpus_dir"], cfg.human_frame, tuple(c.get("retarget_overrides") or ()))
+    if c.get("anchors_dir"):
+        anchors_for = lambda oid, hands: load_seed_anchors(c["anchors_dir"], oid)  # noqa: E731
+    else:
+        anchors_for = None if refs is None else refs.anchors
     surfaces: dict = {}
     summaries, per_object = [], {}
     for label, folder in rows:
-        row = evaluate_row(folder, cfg, c.get("anchors_dir"), c.get("corpus_dir"), c.get("object_ids"), label,
-                           c.get("sdf"), surfaces)
+        row = evaluate_row(folder, cfg, anchors_for, None if refs is None else refs.records, c.get("object_ids"),
+                           label, c.get("sdf"), surfaces)
         summaries.append(row.summary())
         per_object[label] = [{"object_id": o.object_id, "n": o.n, "fc_pct": o.fc_pct, "entropy": o.entropy,
                               "hmc": o.hmc, "dpp": o.dpp, "pcd": o.pcd, "mean_weight": o.mean_weight,

@@ -60,7 +60,7 @@ class WeightConfig:
 
     tau_q: float = 0.0
     temperature_q: float = 0.01
-    tau_h: float = -0.03  # m: H = -distance, so the midpoint is a 3 cm mean keypoint distance
+    tau_h: float = -0.05  # m: H = -distance, so the midpoint is a 5 cm mean keypoint distance
     temperature_h: float = 0.01  # m
     gate_failures: list = field(default_factory=lambda: ["penetration", "table_collision", "self_collision",
                                                           "too_few_contacts"])
@@ -84,16 +84,20 @@ class DiversityConfig:
     same object) and averaged over objects; False pools every grasp into one set.
     ``human_scale_anchor``: how the human pre-grasps are resized to the robot's palm length before
     the keypoint distance of the human-likeness proxy, as retargeting does it (``palm`` | ``wrist``
-    | ``none``, :func:`synmandex_data.retarget.align.scaled_human_targets`).
+    | ``none``, :func:`synmandex_data.retarget.align.scaled_human_targets`). ``human_frame``: which
+    frame of the corpus records the proxy and the corpus-built anchors use: ``contact`` (the
+    frame the taxonomy corpus stores in ``meta``; refined grasps touch the object) or
+    ``pre_contact`` (the record itself, 0.2 s before contact).
     """
 
     entropy_bins: int = 100
     entropy_candidates: str = "admitted"
-    sigma_r: float = 0.35
-    sigma: float = 0.35
+    sigma_r: float = 0.5
+    sigma: float = 0.5
     normalize_dpp: bool = True
     per_object: bool = True
     human_scale_anchor: str = "palm"
+    human_frame: str = "contact"
     descriptor: DescriptorConfig = field(default_factory=DescriptorConfig)
     weights: WeightConfig = field(default_factory=WeightConfig)
 
@@ -104,6 +108,8 @@ class DiversityConfig:
             raise MetricsConfigError(f"entropy_candidates must be 'admitted' or 'all', got {self.entropy_candidates!r}")
         if self.sigma_r <= 0 or self.sigma <= 0:
             raise MetricsConfigError("sigma_r and sigma must be > 0")
+        if self.human_frame not in ("contact", "pre_contact"):
+            raise MetricsConfigError(f"human_frame must be contact or pre_contact, got {self.human_frame!r}")
         if self.human_scale_anchor not in ("palm", "wrist", "none"):
             raise MetricsConfigError(f"human_scale_anchor must be palm, wrist or none, got {self.human_scale_anchor!r}")
 

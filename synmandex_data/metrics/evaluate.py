@@ -18,6 +18,7 @@ the human-likeness proxy is the mean over all candidates (mm) and over the admit
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,7 +32,7 @@ from .descriptors import DescriptorError, descriptors, hand_batch, object_radius
 from .diversity import dpp_distinctness, hmc, joint_entropy, pcd, plausibility_weights
 from .human_likeness import nearest_human_distance, robot_palm_scale, scaled_human_keypoints
 
-__all__ = ["ObjectScores", "RowResult", "evaluate_object", "evaluate_row", "load_anchor_seeds"]
+__all__ = ["ObjectScores", "RowResult", "evaluate_object", "evaluate_row", "object_surface"]
 
 
 @dataclass
@@ -89,15 +90,6 @@ class RowResult:
                 "human_mm_admitted": 1e3 * float(adm_h.mean()) if len(adm_h) else None,
                 "objects_without_anchors": sum(o.hmc is None for o in obj),
                 "objects_without_corpus": sum(o.human_m is None for o in obj)}
-
-
-def load_anchor_seeds(anchors_dir: str | Path | None, object_id: str) -> list[RobotSeed]:
-    """The object's anchor RobotSeeds (``<anchors_dir>/<object_id>.json``, the retarget command's
-    list); [] when the folder or the file is missing."""
-    if anchors_dir is None:
-        return []
-    path = Path(anchors_dir) / f"{object_id}.json"
-    return [RobotSeed.from_dict(r) for r in json.loads(path.read_text())] if path.is_file() else []
 
 
 def _hands(pose_lists: list[list]) -> list:
@@ -177,13 +169,16 @@ def object_surface(object_id: str, sdf_kwargs: dict, device: str = "cpu"):
     return distance, object_radius(mesh)
 
 
-def evaluate_row(folder: str | Path, cfg: DiversityConfig, anchors_dir: str | Path | None = None,
-                 corpus_dir: str | Path | None = None, object_ids: list[str] | None = None,
+def evaluate_row(folder: str | Path, cfg: DiversityConfig,
+                 anchors_for: Callable[[str, list[str]], list[RobotSeed]] | None = None,
+                 humans_for: Callable[[str], Sequence] | None = None, object_ids: list[str] | None = None,
                  label: str | None = None, sdf_kwargs: dict | None = None, surfaces: dict | None = None) -> RowResult:
     """Scores of every ``<object_id>.json`` of a refine result folder (``object_ids``: only those).
-    ``surfaces``: a cache object_id -> :func:`object_surface` result shared between rows."""
-    from synmandex_data.human_prior.corpus import load_corpus
 
+    ``anchors_for(object_id, hand names)``: the object's anchor seeds (e.g.
+    :meth:`.anchors.CorpusReferences.anchors`); ``humans_for(object_id)``: its human records for
+    the proxy (:meth:`.anchors.CorpusReferences.records`); None: no anchors / no proxy.
+    ``surfaces``: a cache object_id -> :func:`object_surface` result shared between rows."""
     folder = Path(folder)
     files = sorted(p for p in folder.glob("*.json") if not p.name.startswith(("run_", "summary")))
     if object_ids is not None:
@@ -198,7 +193,8 @@ def evaluate_row(folder: str | Path, cfg: DiversityConfig, anchors_dir: str | Pa
         if oid not in surfaces:
             surfaces[oid] = object_surface(oid, dict(sdf_kwargs or {}))
         distance, radius = surfaces[oid]
-        corpus = load_corpus(corpus_dir, [oid]) if corpus_dir is not None and Path(corpus_dir).is_dir() else []
-        row.objects.append(evaluate_object(record, distance, radius, load_anchor_seeds(anchors_dir, oid),
-                                           corpus, cfg))
+        hands = sorted({p["hand"] for p in record["grasps"][0]["poses"]})
+        anchors = anchors_for(oid, hands) if anchors_for is not None else []
+        humans = list(humans_for(oid)) if humans_for is not None else []
+        row.objects.append(evaluate_object(record, distance, radius, anchors, humans, cfg))
     return row

@@ -130,7 +130,7 @@ def result_folders(tmp_path, monkeypatch):
 def test_rows_score_human_like_coverage(result_folders):
     c = {"rows": {"near": str(result_folders / "near"), "far": str(result_folders / "far")},
          "anchors_dir": str(result_folders / "anchors"), "corpus_dir": str(result_folders / "corpus"),
-         "metrics": {"human_scale_anchor": "none"}}
+         "metrics": {"human_scale_anchor": "none", "human_frame": "pre_contact"}}
     out = run_diversity(c)
     near, far = out["rows"]
     assert near["human_mm"] == pytest.approx(0.0, abs=1e-3)  # float32 corpus keypoints
@@ -143,7 +143,7 @@ def test_rows_score_human_like_coverage(result_folders):
     table = format_table(out["rows"])
     assert table.splitlines()[2].startswith("| near |") and "human mm" in table.splitlines()[0]
     # Without anchors or corpus the coverage columns are missing, not invented.
-    bare = run_diversity({"rows": [str(result_folders / "near")]})["rows"][0]
+    bare = run_diversity({"rows": [str(result_folders / "near")], "metrics": {"human_frame": "pre_contact"}})["rows"][0]
     assert bare["hmc"] is None and bare["pcd"] is None and bare["human_mm"] is None
     assert bare["entropy"] > 0 and bare["objects_without_corpus"] == 1
 
@@ -155,3 +155,15 @@ def test_weights_gate_failed_candidates(result_folders):
         g["failure"] = "penetration"
     scores = evaluate_mod.evaluate_object(rec, sphere_distance, R, [], [], DiversityConfig())
     assert scores.mean_weight == 0.0 and scores.dpp == 0.0 and np.isnan(scores.entropy)
+
+
+def test_corpus_references_frames(result_folders):
+    from synmandex_data.metrics.anchors import AnchorError, CorpusReferences
+
+    pre = CorpusReferences(result_folders / "corpus", frame="pre_contact")
+    assert len(pre.records("sphere_000")) == 6 and pre.records("other_000") == []
+    # These hand-made records carry no contact frame in meta: asking for it is an error, not a guess.
+    with pytest.raises(AnchorError, match="contact frame"):
+        CorpusReferences(result_folders / "corpus", frame="contact").records("sphere_000")
+    with pytest.raises(AnchorError):
+        CorpusReferences(result_folders / "corpus", frame="during")
