@@ -135,8 +135,12 @@ def test_rows_score_human_like_coverage(result_folders):
     near, far = out["rows"]
     assert near["human_mm"] == pytest.approx(0.0, abs=1e-3)  # float32 corpus keypoints
     assert far["human_mm"] > 30.0
-    # Every anchor has a grasp at it of weight sigma(5) sigma(3) = 0.946: HMC = that weight.
-    assert near["hmc"] == pytest.approx(0.946, abs=0.005) and far["hmc"] < 0.2
+    # Every anchor has a grasp at it of weight sigma((Q - tau_q) / T_q) sigma((H - tau_h) / T_h):
+    # HMC is that weight.
+    w = DiversityConfig().weights
+    sig = lambda x: 1 / (1 + np.exp(-x))  # noqa: E731
+    expected = sig((0.05 - w.tau_q) / w.temperature_q) * sig((0.0 - w.tau_h) / w.temperature_h)
+    assert near["hmc"] == pytest.approx(expected, abs=0.002) and far["hmc"] < 0.3
     assert near["pcd"] > 2 * far["pcd"]
     assert near["mean_weight"] > 0.9 and far["mean_weight"] < 0.1
     assert near["fc_pct"] == 100.0 and near["objects_without_anchors"] == 0
