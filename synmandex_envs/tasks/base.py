@@ -67,6 +67,8 @@ from synmandex_envs.tasks.table_scene import TableScene, TableSpec
 
 OBJECT_XY = (0.0, 0.0)
 """World xy (m) of the object's rest position: centred between the two arms."""
+POSSESSION_LIMIT_TOL = 0.05
+"""rad: a possession qpos may lie this far past a joint limit (recorded from a squeezing hand); farther is an error"""
 CAMERA_TARGET = (-0.1, 0.0, 0.15)
 
 
@@ -275,8 +277,11 @@ class ObjectTableEnv(TaskPointClouds, BaseEnv):
         b = len(env_idx)
         qpos = torch.as_tensor(state.qpos, dtype=torch.float32, device=self.device).expand(b, -1).clone()
         lim = self.agent.get_qlimits_ordered()
-        if bool(((qpos < lim[:, 0] - 1e-3) | (qpos > lim[:, 1] + 1e-3)).any()):
-            raise TaskEnvError("possession qpos lies outside the robot's joint limits")
+        outside = torch.maximum(lim[:, 0] - qpos, qpos - lim[:, 1]).amax()
+        if float(outside) > POSSESSION_LIMIT_TOL:
+            raise TaskEnvError(f"possession qpos lies {float(outside):.3f} rad outside the robot's joint limits")
+        # a squeezed finger rests a few mrad past its (soft) PhysX limit: put it back on the limit
+        qpos = torch.clamp(qpos, lim[:, 0], lim[:, 1])
         self.agent.reset(self.agent.ordered_to_articulation(qpos))
         self.agent.robot.set_pose(sapien.Pose())
         pose = torch.as_tensor(state.object_pose, dtype=torch.float32, device=self.device).expand(b, -1)

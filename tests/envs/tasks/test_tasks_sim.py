@@ -162,6 +162,15 @@ def test_possession_start_sets_robot_and_object_and_holds(envs):
     assert u.possession_targets is None
     with pytest.raises(TaskEnvError, match="possession state is for object"):
         env.reset(seed=0, options={"possession": Possession(rest, state.object_pose, object_id="can_000")})
+    # a finger recorded a few mrad past its limit is put back on it; far outside is an error
+    lim = u.agent.get_qlimits_ordered().numpy()
+    past = rest.copy()
+    past[30] = lim[30, 1] + 0.01
+    env.reset(seed=0, options={"possession": Possession(past, state.object_pose)})
+    assert abs(float(u.agent.get_qpos_ordered()[0, 30]) - lim[30, 1]) < 1e-4
+    past[30] = lim[30, 1] + 0.2
+    with pytest.raises(TaskEnvError, match="outside the robot's joint limits"):
+        env.reset(seed=0, options={"possession": Possession(past, state.object_pose)})
 
 
 def _run(env, script):
