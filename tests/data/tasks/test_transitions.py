@@ -213,7 +213,7 @@ def test_summarize_pools_object_files(tmp_path):
         r = {"protocol": protocol, "object_id": obj, "hand_fc": {"right": fc}, "keyframe_valid": valid,
              "success": success, "failure": failure}
         if slip is not None:
-            r["info"] = {"slip": slip, "final_check": success}
+            r["info"] = {"slip": slip, "final_check": success or slip > 0.04, "final_fc": success}
         return r
 
     rows_a = [row("handover_l2r", True, True, "none", 0.01), row("handover_l2r", True, False, "release_slip", 0.05),
@@ -228,7 +228,8 @@ def test_summarize_pools_object_files(tmp_path):
     assert h["trials"] == 4 and h["objects"] == 2
     assert np.isclose(h["keyframe_valid_pct"], 75.0) and np.isclose(h["success_pct"], 25.0)
     assert h["main_failure"] == "release_slip" and h["failures"] == {"release_slip": 2, "single_hand": 1}
-    assert np.isclose(h["slip_cm"], 3.0) and np.isclose(h["final_check_pct"], 25.0)
+    # final check = held lifted alone AND force closure (the 5 cm slip trial holds it, without FC)
+    assert np.isclose(h["slip_cm"], 3.0) and np.isclose(h["final_check_pct"], 25.0) and np.isclose(h["final_fc_pct"], 25.0)
     assert np.isclose(table["pick_zone"]["keyframe_fc_pct"], 0.0) and table["pick_zone"]["slip_cm"] is None
     assert "ingrasp" not in table
     md = summary_markdown("t", table)
