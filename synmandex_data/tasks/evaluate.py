@@ -299,6 +299,14 @@ def summary_markdown(title: str, table: dict) -> str:
         slip = "" if t["slip_cm"] is None else f"{t['slip_cm']:.1f}"
         lines.append(f"| {t['suite']} | {t['label']} | {t['trials']} | {t['objects']} | {t['keyframe_fc_pct']:.1f} | "
                      f"{t['keyframe_valid_pct']:.1f} | {t['success_pct']:.1f} | {t['main_failure']} | {slip} |")
+    held = {n: t for n, t in table.items() if t.get("final_check_pct") is not None}
+    if held:
+        lines += ["", "| protocol (holding hand must keep it) | keyframe FC % | success % | slip cm | final FC % | "
+                  "final check % |", "|---|---|---|---|---|---|"]
+        for name, t in held.items():
+            slip = "" if t["slip_cm"] is None else f"{t['slip_cm']:.1f}"
+            lines.append(f"| {t['label']} | {t['keyframe_fc_pct']:.1f} | {t['success_pct']:.1f} | {slip} | "
+                         f"{t['final_fc_pct']:.1f} | {t['final_check_pct']:.1f} |")
     lines += ["", "Failure counts per protocol (first violated condition, or the keyframe stage that rejected it):", ""]
     lines += [f"- {name}: {json.dumps(t['failures'])}" for name, t in table.items()]
     return "\n".join(lines) + "\n"
