@@ -252,7 +252,9 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
             save_checkpoint(last, policy, info, trainer_state, optimizer, scaler)
             if cfg.keep_epoch_checkpoints:
                 save_checkpoint(ckpt_dir / f"epoch_{epoch:03d}.pt", policy, info, trainer_state)
-            losses.plot(out / "loss_curve.png", title=f"{policy_cfg.type} on {Path(cfg.dataset_root).name}")
+            root = Path(cfg.dataset_root).resolve()
+            losses.plot(out / "loss_curve.png", title=f"{policy_cfg.type} on {root.parent.name}/{root.name}, "
+                                                        f"{len(ds)} frames, batch {cfg.batch_size} x {d.world}")
     in_sync = _ranks_in_sync(policy, d, device)
     rate = samples / t_train if t_train > 0 else 0.0
     result = TrainResult(str(last), epoch, step, losses.history[-1]["loss"] if losses.history else math.nan, rate,
