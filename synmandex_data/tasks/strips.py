@@ -71,13 +71,19 @@ def render_episode(path: str | Path, object_dir: str | None = None, env_kwargs: 
 
 def write_protocol_strips(out_dir: str | Path, protocols: list[str], object_dir: str | None = None,
                           env_kwargs: dict | None = None, protocol_env: dict | None = None) -> list[Path]:
-    """One strip per protocol (its first saved episode) in ``<out_dir>/strips/``; the paths written."""
+    """One strip per protocol in ``<out_dir>/strips/``: its first saved episode of a successful trial
+    (by object id), else its first saved episode; the paths written."""
     from synmandex_data.report import frame_strip
 
     out_dir = Path(out_dir)
+    wins = set()
+    for path in (out_dir / "objects").glob("*.json"):
+        for r in json.loads(path.read_text())["rows"]:
+            if r["success"]:
+                wins.add(f"{r['object_id']}__{r['protocol']}__{r['trial']}.npz")
     paths = []
     for name in protocols:
-        found = sorted((out_dir / "episodes").glob(f"*__{name}__*.npz"))
+        found = sorted((out_dir / "episodes").glob(f"*__{name}__*.npz"), key=lambda p: (p.name not in wins, p.name))
         if not found:
             continue
         kwargs = {**(env_kwargs or {}), **dict((protocol_env or {}).get(name, {}))}
