@@ -268,9 +268,12 @@ def summarize(out_dir: str | Path, protocols: list[str]) -> dict:
         if not rs:
             continue
         fails: dict[str, int] = {}
+        after: dict[str, int] = {}  # failures of keyframe-valid trials: the task phase's own
         for r in rs:
             if not r["success"]:
                 fails[r["failure"]] = fails.get(r["failure"], 0) + 1
+                if r["keyframe_valid"]:
+                    after[r["failure"]] = after.get(r["failure"], 0) + 1
         slips = [r["info"]["slip"] for r in rs if "info" in r and "slip" in r["info"]]
         p = PROTOCOLS[name]
         table[name] = {
@@ -280,6 +283,9 @@ def summarize(out_dir: str | Path, protocols: list[str]) -> dict:
             "success_pct": 100.0 * np.mean([r["success"] for r in rs]),
             "main_failure": max(fails, key=fails.get) if fails else "",
             "failures": dict(sorted(fails.items(), key=lambda kv: -kv[1])),
+            "main_task_failure": max(after, key=after.get) if after else "",
+            "task_success_pct": (100.0 * np.mean([r["success"] for r in rs if r["keyframe_valid"]])
+                                 if any(r["keyframe_valid"] for r in rs) else None),
             "slip_cm": 100.0 * float(np.mean(slips)) if slips else None,
             # the paper's final force-closure / lift check: held lifted by the holding hand alone at the
             # end, with force closure of its contacts (keyframe-invalid trials fail it)
@@ -294,11 +300,13 @@ def summarize(out_dir: str | Path, protocols: list[str]) -> dict:
 
 def summary_markdown(title: str, table: dict) -> str:
     lines = [f"# {title}", "", "| suite | protocol | trials | objects | keyframe FC % | keyframe valid % | "
-             "E2E success % | main failure | slip cm |", "|---|---|---|---|---|---|---|---|---|"]
+             "E2E success % | main failure | main failure after a valid keyframe | slip cm |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name, t in table.items():
         slip = "" if t["slip_cm"] is None else f"{t['slip_cm']:.1f}"
         lines.append(f"| {t['suite']} | {t['label']} | {t['trials']} | {t['objects']} | {t['keyframe_fc_pct']:.1f} | "
-                     f"{t['keyframe_valid_pct']:.1f} | {t['success_pct']:.1f} | {t['main_failure']} | {slip} |")
+                     f"{t['keyframe_valid_pct']:.1f} | {t['success_pct']:.1f} | {t['main_failure']} | "
+                     f"{t.get('main_task_failure', '')} | {slip} |")
     held = {n: t for n, t in table.items() if t.get("final_check_pct") is not None}
     if held:
         lines += ["", "| protocol (holding hand must keep it) | keyframe FC % | success % | slip cm | final FC % | "

@@ -228,9 +228,10 @@ def test_summarize_pools_object_files(tmp_path):
     assert h["trials"] == 4 and h["objects"] == 2
     assert np.isclose(h["keyframe_valid_pct"], 75.0) and np.isclose(h["success_pct"], 25.0)
     assert h["main_failure"] == "release_slip" and h["failures"] == {"release_slip": 2, "single_hand": 1}
+    assert h["main_task_failure"] == "release_slip" and np.isclose(h["task_success_pct"], 100.0 / 3)
     # final check = held lifted alone AND force closure (the 5 cm slip trial holds it, without FC)
     assert np.isclose(h["slip_cm"], 3.0) and np.isclose(h["final_check_pct"], 25.0) and np.isclose(h["final_fc_pct"], 25.0)
     assert np.isclose(table["pick_zone"]["keyframe_fc_pct"], 0.0) and table["pick_zone"]["slip_cm"] is None
     assert "ingrasp" not in table
     md = summary_markdown("t", table)
-    assert "| Bimanual handover | self handover, left -> right release | 4 | 2 |" in md
+    assert "| Bimanual handover | self handover, left -> right release | 4 | 2 |" in md and "| release_slip |" in md
