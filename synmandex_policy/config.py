@@ -67,8 +67,12 @@ class PolicyConfig:
     readout_layers: int = 2
     num_heads: int = 4
     pooled_hidden: int = 512
-    min_scale: float = 0.01
+    min_scale: float = 0.05
     """floor of the predicted scale, in normalized action units (std of the training actions)"""
+    nll_beta: float = 0.0
+    """0: the NLL of Eq. 11; > 0: beta-NLL weighting (each term times sigma^(2 beta), no gradient)"""
+    loc_in_box: bool = True
+    """keep the truncated normal's location inside the joint-limit box (see ``ChunkPolicy._loc``)"""
     action_std_floor: float = 0.05
     """rad: joints that barely move in the data are normalized by at least this std"""
 
@@ -87,6 +91,8 @@ class PolicyConfig:
                 raise PolicyConfigError(f"policy {self.type}: {name} must be >= 1, got {getattr(self, name)}")
         if self.d_model % self.num_heads:
             raise PolicyConfigError(f"policy {self.type}: d_model {self.d_model} not divisible by num_heads {self.num_heads}")
+        if not 0.0 <= self.nll_beta <= 1.0:
+            raise PolicyConfigError(f"policy {self.type}: nll_beta must be in [0, 1], got {self.nll_beta}")
         if self.min_scale <= 0 or self.action_std_floor <= 0:
             raise PolicyConfigError(f"policy {self.type}: min_scale and action_std_floor must be > 0")
         if not self.levels:

@@ -111,13 +111,16 @@ def truncnorm_sample(loc: torch.Tensor, scale: torch.Tensor, low: torch.Tensor, 
 
 
 def chunk_nll(actions: torch.Tensor, loc: torch.Tensor, scale: torch.Tensor, low: torch.Tensor,
-              high: torch.Tensor, is_pad: torch.Tensor | None = None, clamp_targets: bool = True) -> torch.Tensor:
+              high: torch.Tensor, is_pad: torch.Tensor | None = None, clamp_targets: bool = True,
+              weight: torch.Tensor | None = None) -> torch.Tensor:
     """Eq. 11 per sample: ``-sum_tau sum_j log TN(a_{t+tau, j})`` over the chunk's valid steps, shape ``(B,)``.
 
     ``actions``, ``loc``, ``scale``: ``(B, H, D)``; ``low``/``high``: ``(D,)``; ``is_pad``: ``(B, H)``
     bool, True where the chunk ran past the episode end (those steps contribute nothing).
     ``clamp_targets`` moves targets that sit a round-off outside the limits onto them (a demo target
-    exactly at a limit must not give ``+inf``). Computed in float32 or wider, even under autocast.
+    exactly at a limit must not give ``+inf``). ``weight`` (broadcast to ``(B, H, D)``) multiplies each
+    element's log-density (e.g. beta-NLL weights); None is Eq. 11 as written. Computed in float32 or
+    wider, even under autocast.
     """
     if actions.shape != loc.shape or loc.shape != scale.shape:
         raise ValueError(f"chunk_nll: actions {tuple(actions.shape)}, loc {tuple(loc.shape)} and scale "
@@ -127,7 +130,10 @@ def chunk_nll(actions: torch.Tensor, loc: torch.Tensor, scale: torch.Tensor, low
     low, high = low.to(dtype), high.to(dtype)
     if clamp_targets:
         actions = torch.minimum(torch.maximum(actions, low), high)
-    logp = truncnorm_log_prob(actions, loc, scale, low, high).sum(dim=-1)  # (B, H)
+    logp = truncnorm_log_prob(actions, loc, scale, low, high)
+    if weight is not None:
+        logp = logp * weight.to(dtype)
+    logp = logp.sum(dim=-1)  # (B, H)
     if is_pad is not None:
         if is_pad.shape != logp.shape:
             raise ValueError(f"chunk_nll: is_pad {tuple(is_pad.shape)} must be (B, H) = {tuple(logp.shape)}")

@@ -79,10 +79,22 @@ class ChunkPolicy(nn.Module):
             tokens = torch.cat([tokens, self.state_proj(state).unsqueeze(1)], dim=1)
         latents = self.readout(tokens)
         raw = self.head(latents).float()
-        loc, raw_scale = raw.chunk(2, dim=-1)
-        # softplus(0) + floor: unit-ish initial scale; the floor keeps the NLL bounded below
+        raw_loc, raw_scale = raw.chunk(2, dim=-1)
+        # softplus(0.5413) = 1: unit initial scale; the floor keeps the NLL bounded below
         scale = F.softplus(raw_scale + 0.5413) + cfg.min_scale
-        return loc, scale
+        return self._loc(raw_loc), scale
+
+    def _loc(self, raw: torch.Tensor) -> torch.Tensor:
+        """Normalized location. ``loc_in_box``: a sigmoid onto the joint-limit box, offset so raw 0 gives the
+        training mean. Demo targets sitting exactly at a limit (open fingers) otherwise drive an unbounded
+        loc outside the box, with a likelihood that grows without bound."""
+        if not self.config.loc_in_box:
+            return raw
+        low, high = self.normalizer.action_bounds()
+        width = high - low
+        frac = torch.clamp(-low / width, 1e-4, 1 - 1e-4)  # where the mean (0) sits in the box
+        loc = low + width * torch.sigmoid(raw + torch.log(frac / (1 - frac)))
+        return torch.minimum(torch.maximum(loc, low), high)  # round-off at a saturated sigmoid
 
     def loss(self, batch: dict) -> tuple[torch.Tensor, dict[str, float]]:
         """Batch mean of the Eq. 11 chunk NLL (normalized action units), and logging figures."""
@@ -92,10 +104,17 @@ class ChunkPolicy(nn.Module):
             raise ValueError(f"{ACTION_KEY} chunk must be {tuple(loc.shape)}, got {tuple(target.shape)}")
         low, high = self.normalizer.action_bounds()
         pad = batch.get(PAD_KEY)
-        nll = chunk_nll(target, loc, scale, low, high, pad)
+        active = self.normalizer.action_active
+        beta = self.config.nll_beta
+        # beta-NLL (Seitzer et al. 2022): sigma^(2 beta), no gradient, evens out the 1/sigma^2 weighting of
+        # plain NLL, under which precisely fitted joints drown the rest; beta = 0 is Eq. 11 exactly
+        weight = scale[..., active].detach() ** (2 * beta) if beta > 0 else None
+        nll = chunk_nll(target[..., active], loc[..., active], scale[..., active], low[active], high[active], pad,
+                        weight=weight)
         valid = (~pad).sum() if pad is not None else torch.tensor(loc.shape[0] * loc.shape[1])
         with torch.no_grad():
-            pred = self.normalizer.unnorm_action(truncnorm_mode(loc, low, high))
+            pred = self.normalizer.unnorm_action(torch.where(active, truncnorm_mode(loc, low, high),
+                                                             torch.zeros_like(loc)))
             err = torch.linalg.norm(pred - batch[ACTION_KEY].float(), dim=-1)
             if pad is not None:
                 err = err.masked_fill(pad, 0.0)
@@ -121,5 +140,6 @@ class ChunkPolicy(nn.Module):
             a = truncnorm_sample(loc, scale, low, high, generator)
         else:
             raise ValueError(f"predict_chunk: mode must be 'mode', 'mean' or 'sample', got {mode!r}")
+        a = torch.where(self.normalizer.action_active, a, torch.zeros_like(a))  # fixed joints: the training value
         out = self.normalizer.unnorm_action(a)
         return torch.minimum(torch.maximum(out, self.normalizer.joint_low), self.normalizer.joint_high)

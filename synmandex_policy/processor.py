@@ -5,7 +5,8 @@ lives in the policy as buffers of :class:`Normalizer`, so it is saved inside eve
 loaded policy normalizes exactly as in training. Normalized quantities:
 
 - state, action: per joint ``(x - mean) / std`` (std floored, rad); the joint limits map through the
-  same affine map, so the truncated-normal head is bounded by the limits in normalized units;
+  same affine map, so the truncated-normal head is bounded by the limits in normalized units; joints
+  that never move in the training actions are marked fixed (``action_active`` False);
 - points (world frame, m): centred on the training clouds' mean point and divided by one isotropic
   scale (m) for the token position embedding; the set-abstraction geometry stays metric (centred).
 """
@@ -36,10 +37,16 @@ class NormalizationStats:
     point_scale: float
     joint_low: np.ndarray
     joint_high: np.ndarray
+    action_active: np.ndarray | None = None
+    """bool per joint: False where every training action is the same (e.g. the idle arm of one-hand demos);
+    such joints are predicted at their training value and left out of the likelihood"""
 
     def __post_init__(self):
         for name in ("state_mean", "state_std", "action_mean", "action_std", "point_center", "joint_low", "joint_high"):
             setattr(self, name, np.asarray(getattr(self, name), dtype=np.float32))
+        if self.action_active is None:
+            self.action_active = np.ones(self.action_mean.shape, dtype=bool)
+        self.action_active = np.asarray(self.action_active, dtype=bool)
         self.point_scale = float(self.point_scale)
         dim = self.action_mean.shape
         for name in ("action_std", "joint_low", "joint_high"):
@@ -51,6 +58,10 @@ class NormalizationStats:
         if self.point_center.shape != (3,) or not self.point_scale > 0:
             raise ValueError(f"point_center must be (3,) and point_scale > 0, got {self.point_center.shape}, "
                              f"{self.point_scale}")
+
+
+FIXED_JOINT_RANGE = 1e-6
+"""rad: a joint whose training actions span less than this is fixed (not modelled)"""
 
 
 def compute_stats(states: np.ndarray, actions: np.ndarray, point_clouds: np.ndarray, joint_limits: np.ndarray,
@@ -69,7 +80,8 @@ def compute_stats(states: np.ndarray, actions: np.ndarray, point_clouds: np.ndar
         state_mean=states.mean(0), state_std=np.maximum(states.std(0), std_floor),
         action_mean=actions.mean(0), action_std=np.maximum(actions.std(0), std_floor),
         point_center=pts.mean(0), point_scale=max(float(pts.std(0).mean()), 1e-3),
-        joint_low=limits[:, 0], joint_high=limits[:, 1])
+        joint_low=limits[:, 0], joint_high=limits[:, 1],
+        action_active=(actions.max(0) - actions.min(0)) > FIXED_JOINT_RANGE)
 
 
 class Normalizer(nn.Module):
@@ -80,6 +92,7 @@ class Normalizer(nn.Module):
         for name, dim in (("state_mean", state_dim), ("state_std", state_dim), ("action_mean", action_dim),
                           ("action_std", action_dim), ("joint_low", action_dim), ("joint_high", action_dim)):
             self.register_buffer(name, torch.zeros(dim) if "mean" in name or "low" in name else torch.ones(dim))
+        self.register_buffer("action_active", torch.ones(action_dim, dtype=torch.bool))
         self.register_buffer("point_center", torch.zeros(3))
         self.register_buffer("point_scale", torch.ones(()))
         self.register_buffer("fitted", torch.zeros((), dtype=torch.bool))
@@ -93,6 +106,10 @@ class Normalizer(nn.Module):
                 raise ValueError(f"stats {name} has shape {tuple(value.shape)}, the policy expects {tuple(buf.shape)}")
             buf.copy_(value)
         self.point_scale.fill_(stats.point_scale)
+        active = torch.as_tensor(stats.action_active, dtype=torch.bool)
+        if active.shape != self.action_active.shape:
+            raise ValueError(f"stats action_active has shape {tuple(active.shape)}, expected {tuple(self.action_active.shape)}")
+        self.action_active.copy_(active)
         self.fitted.fill_(True)
         return self
 
@@ -100,7 +117,8 @@ class Normalizer(nn.Module):
         """The buffers back as :class:`NormalizationStats`."""
         get = lambda n: getattr(self, n).detach().cpu().numpy()  # noqa: E731
         return NormalizationStats(get("state_mean"), get("state_std"), get("action_mean"), get("action_std"),
-                                  get("point_center"), float(self.point_scale), get("joint_low"), get("joint_high"))
+                                  get("point_center"), float(self.point_scale), get("joint_low"), get("joint_high"),
+                                  get("action_active"))
 
     def norm_state(self, q: torch.Tensor) -> torch.Tensor:
         return (q - self.state_mean) / self.state_std

@@ -17,5 +17,6 @@ fps_backend: auto         # auto: fpsample on CPU tensors when installed, torch 
 readout_layers: 2
 num_heads: 4
 pooled_hidden: 512        # used by the pooled variant only
-min_scale: 0.01           # floor of the predicted sigma, in units of the training actions' std
+min_scale: 0.05           # floor of the predicted sigma, in units of the training actions' std
+loc_in_box: true          # the TN location stays inside the joint limits (targets sit at limits, e.g. open fingers)
 action_std_floor: 0.05    # rad: joints that barely move are normalized by at least this std

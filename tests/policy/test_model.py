@@ -140,3 +140,35 @@ def test_loss_masks_padding_and_backprops(tiny_policy):
     changed["action"][1, 8:] = 1.9
     with torch.no_grad():
         torch.testing.assert_close(policy.loss(batch)[0], policy.loss(changed)[0])
+
+
+def test_fixed_joints_are_predicted_at_their_value_and_not_modelled(tiny_policy):
+    rng = np.random.default_rng(0)
+    actions = rng.normal(size=(50, 36)) * 0.3
+    actions[:, :18] = 0.25  # an idle arm + hand, as in one-hand demos
+    stats = compute_stats(actions, actions, rng.uniform(-0.5, 0.5, size=(5, 128, 3)), np.tile([-2.0, 2.0], (36, 1)))
+    assert stats.action_active.tolist() == [False] * 18 + [True] * 18
+    torch.manual_seed(0)
+    policy = ChunkPolicy(make_config("pointnet", **tiny_policy), stats).eval()
+    torch.nn.init.normal_(policy.head.weight, std=0.5)
+    batch = toy_batch()
+    a = policy.predict_chunk(batch)
+    torch.testing.assert_close(a[..., :18], torch.full_like(a[..., :18], 0.25))
+    batch["action"] = torch.zeros(2, 16, 36)
+    moved = {**batch, "action": batch["action"].clone()}
+    moved["action"][..., :18] = 1.5
+    with torch.no_grad():
+        torch.testing.assert_close(policy.loss(batch)[0], policy.loss(moved)[0])
+    assert policy.normalizer.stats().action_active.tolist() == stats.action_active.tolist()
+
+
+def test_location_stays_inside_the_limits(tiny_policy):
+    torch.manual_seed(0)
+    policy = ChunkPolicy(make_config("pointnet", **tiny_policy), toy_stats()).eval()
+    torch.nn.init.normal_(policy.head.weight, std=50.0)  # drive the raw outputs far out
+    loc, _ = policy(toy_batch())
+    low, high = policy.normalizer.action_bounds()
+    assert bool((loc >= low).all() and (loc <= high).all())
+    free = ChunkPolicy(make_config("pointnet", loc_in_box=False, **tiny_policy), toy_stats()).eval()
+    free.load_state_dict(policy.state_dict())
+    assert not bool(((free(toy_batch())[0] >= low) & (free(toy_batch())[0] <= high)).all())
