@@ -291,7 +291,7 @@ def summarize(out_dir: str | Path, protocols: list[str]) -> dict:
             # end, with force closure of its contacts (keyframe-invalid trials fail it)
             "final_check_pct": (100.0 * np.mean([bool(r.get("info", {}).get("final_check", False))
                                                  and bool(r.get("info", {}).get("final_fc", False)) for r in rs])
-                                if any("final_fc" in r.get("info", {}) for r in rs) else None),
+                                if any("final_check" in r.get("info", {}) for r in rs) else None),
             "final_fc_pct": (100.0 * np.mean([bool(r.get("info", {}).get("final_fc", False)) for r in rs])
                              if any("final_fc" in r.get("info", {}) for r in rs) else None),
         }
@@ -307,14 +307,15 @@ def summary_markdown(title: str, table: dict) -> str:
         lines.append(f"| {t['suite']} | {t['label']} | {t['trials']} | {t['objects']} | {t['keyframe_fc_pct']:.1f} | "
                      f"{t['keyframe_valid_pct']:.1f} | {t['success_pct']:.1f} | {t['main_failure']} | "
                      f"{t.get('main_task_failure', '')} | {slip} |")
-    held = {n: t for n, t in table.items() if t.get("final_check_pct") is not None}
+    held = {n: t for n, t in table.items() if t.get("final_fc_pct") is not None}
     if held:
         lines += ["", "| protocol (holding hand must keep it) | keyframe FC % | success % | slip cm | final FC % | "
                   "final check % |", "|---|---|---|---|---|---|"]
         for name, t in held.items():
             slip = "" if t["slip_cm"] is None else f"{t['slip_cm']:.1f}"
+            check = "" if t["final_check_pct"] is None else f"{t['final_check_pct']:.1f}"
             lines.append(f"| {t['label']} | {t['keyframe_fc_pct']:.1f} | {t['success_pct']:.1f} | {slip} | "
-                         f"{t['final_fc_pct']:.1f} | {t['final_check_pct']:.1f} |")
+                         f"{t['final_fc_pct']:.1f} | {check} |")
     lines += ["", "Failure counts per protocol (first violated condition, or the keyframe stage that rejected it):", ""]
     lines += [f"- {name}: {json.dumps(t['failures'])}" for name, t in table.items()]
     return "\n".join(lines) + "\n"
