@@ -14,7 +14,7 @@ import numpy as np
 from .protocols import get_protocol
 
 LIFT_MARKS = ("pregrasp", "close", "lift", "hold")
-STRIP_EYE, STRIP_TARGET = (0.62, -0.42, 0.48), (-0.02, -0.1, 0.1)
+STRIP_EYE, STRIP_TARGET = (0.6, -0.5, 0.5), (-0.05, -0.12, 0.18)
 """strip camera (world, m): in front of the table, right of centre, so zone and bin are in view"""
 STRIP_SIZE = (360, 270)
 
