@@ -26,6 +26,7 @@ execute:
   planner: {planner: RRTConnect, time_limit_s: 2.0, max_joint_vel: 1.0, max_joint_acc: 2.0, seed: 1}
   phases: {pregrasp_offset: 0.06, pregrasp_steps: 16, close_steps: 32, squeeze_steps: 12, squeeze_delta: 0.2,
            lift_steps: 32, lift_height: 0.15, hold_steps: 16}
+  appearance: false       # Table 13 per-episode object HSV / table RGB / roughness randomization (visual only: the synthetic cloud ignores it)
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
 out_dir: outputs/generate
 repo_id: synmandex/generated

@@ -50,6 +50,9 @@ class ExecuteConfig:
     planner: dict = field(default_factory=dict)
     phases: dict = field(default_factory=dict)
     admission: dict = field(default_factory=dict)
+    appearance: Any = False
+    """Table 13 colour / roughness randomization per rollout (bool or a dict of ranges, see
+    :class:`synmandex_envs.tasks.appearance.AppearanceRandomization`); visual only"""
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "ExecuteConfig":
@@ -61,6 +64,12 @@ class ExecuteConfig:
             raise ExecuteError(f"execute.ik_yaws must be >= 1, got {cfg.ik_yaws}")
         if cfg.max_rollouts is not None and int(cfg.max_rollouts) < 0:
             raise ExecuteError(f"execute.max_rollouts must be >= 0 or null, got {cfg.max_rollouts}")
+        from synmandex_envs.tasks.appearance import AppearanceError, AppearanceRandomization
+
+        try:
+            AppearanceRandomization.coerce(cfg.appearance)
+        except AppearanceError as err:
+            raise ExecuteError(f"execute.appearance: {err}") from err
         return cfg
 
 
@@ -141,6 +150,7 @@ class ObjectExecutor:
         """yaws of the last :meth:`yaw_order` call at which every hand's wrist pose has a
         collision-free closed-form IK branch (a diagnostic for the funnel)"""
         self.limits = torch.stack([self.collision.kin.lower, self.collision.kin.upper], 1).cpu().numpy().astype(np.float64)
+        env_kwargs = {"appearance": cfg.appearance, **(env_kwargs or {})}
         self.runner = RolloutRunner(asset.object_id, object_dir, record=cfg.record, num_points=cfg.num_points,
                                     object_xy=cfg.object_xy, admission=AdmissionConfig.from_dict(dict(cfg.admission)),
                                     env_kwargs=env_kwargs)

@@ -3,7 +3,9 @@
 Scene, object choice, episode start (table or ``options["possession"]``), observations, backends,
 seeding and divergence errors are those of :class:`~synmandex_envs.tasks.base.ObjectTableEnv`.
 ``reset(options={"object_yaw": rad})`` turns the object about the world z axis (the generator places
-the object where its keyframe was solved).
+the object where its keyframe was solved). ``appearance=True`` (or a dict of ranges) turns on the
+per-episode colour / roughness randomization of paper Table 13
+(:mod:`synmandex_envs.tasks.appearance`; off by default).
 
 **Success** (``evaluate()["success"]``): the object's centre is at least ``lift_height`` (0.10 m) above
 its rest height AND (when ``require_contact``, the default) the object touches some robot link, for
@@ -32,6 +34,7 @@ from synmandex_envs.tasks.base import (  # noqa: F401  (re-exported: the Lift mo
     ObjectTableEnv,
     SimulationError,
 )
+from synmandex_envs.tasks.appearance import AppearanceRandomization, apply_appearance, sample_appearance
 from synmandex_envs.tasks.contact import RobotObjectContact, StepStreak  # noqa: F401
 from synmandex_envs.tasks.scene_objects import (  # noqa: F401
     ObjectPool,
@@ -52,8 +55,11 @@ class LiftEnv(ObjectTableEnv):
 
     FAILURES = ("none", "not_lifted", "no_contact", "hold_incomplete")
 
-    def __init__(self, *args, require_contact: bool = True, **kwargs):
+    def __init__(self, *args, require_contact: bool = True,
+                 appearance: AppearanceRandomization | dict | bool | None = None, **kwargs):
         self.require_contact = bool(require_contact)
+        self.appearance = AppearanceRandomization.coerce(appearance)
+        self.last_appearance = None
         super().__init__(*args, **kwargs)
 
     def _load_task_scene(self, options: dict) -> None:
@@ -66,6 +72,14 @@ class LiftEnv(ObjectTableEnv):
 
     def _initialize_task(self, env_idx: torch.Tensor, options: dict) -> None:
         self._hold.reset(env_idx)
+        if self.appearance.enabled:
+            self._randomize_appearance(env_idx)
+
+    def _randomize_appearance(self, env_idx: torch.Tensor) -> None:
+        seed = int(self._episode_seed[int(env_idx[0])]) if self._episode_seed is not None else 0
+        self.last_appearance = sample_appearance(self.appearance, seed)
+        for obj, table in zip(self.obj._objs, self.table_scene.table._objs):
+            apply_appearance(obj, table, self.last_appearance)
 
     def _evaluate_task(self, obj_pose: torch.Tensor, common: dict) -> dict:
         lifted, touching = common["is_lifted"], common["is_touching"]
