@@ -3,6 +3,7 @@ corpus: outputs/corpus
 object_dir: null        # mesh folder the records' objects come from (null: manifest ids)
 checkpoint: outputs/human_prior/prior.pt
 device: cpu
+threads: 1              # torch threads (null: torch's default, one per core)
 bps: {n_points: 1024, radius: 0.2, seed: 0}
 model:                  # synmandex_data.human_prior.diffusion.DiffusionConfig (bps_dim comes from bps.n_points)
   hidden: 512
@@ -12,6 +13,8 @@ model:                  # synmandex_data.human_prior.diffusion.DiffusionConfig (
   schedule: cosine
   label_drop: 0.1
 train:                  # synmandex_data.human_prior.train.TrainConfig
+  # Measured (644 records / 72 objects, one thread, 2-core box shared with other jobs): ~0.3-0.45 s/step,
+  # nearly all of it the MLP's forward + backward (batch 256); 20000 steps ~ 2 h of one core.
   steps: 20000
   batch_size: 256
   lr: 0.001

@@ -60,7 +60,12 @@ def _asset(object_id: str, object_dir: str | None):
 
 def train_prior(cfg) -> None:
     """Train SynManDex-Human on a corpus npz; writes the checkpoint."""
+    from synmandex_data.runner import set_threads
+
     c = plain(cfg)
+    # One thread by default (config ``threads``): the MLP is small, and torch's default of one thread
+    # per core fights the other jobs on a shared box.
+    set_threads(c.get("threads", 1))
     recs = _load(c["corpus"])
     enc = _bps_encoder(c.get("bps"))
     codes = {oid: enc.encode(_asset(oid, c.get("object_dir"))) for oid in sorted({r.object_id for r in recs})}

@@ -304,12 +304,23 @@ class PreGraspDenoiser(nn.Module):
         self.blocks = nn.ModuleList(_FiLMBlock(cfg.hidden, cfg.cond_dim, cfg.dropout) for _ in range(cfg.n_blocks))
         self.out = nn.Sequential(nn.LayerNorm(cfg.hidden), nn.SiLU(), nn.Linear(cfg.hidden, cfg.x_dim))
 
-    def condition(self, t: torch.Tensor, bps: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
-        c = self.obj_mlp(bps) + self.label_emb(labels) + self.t_mlp(timestep_embedding(t, self.cfg.cond_dim))
+    def condition(
+        self, t: torch.Tensor, bps: torch.Tensor, labels: torch.Tensor, obj_index: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        """Condition vector (B,cond_dim). ``obj_index`` (B,) given: ``bps`` is a table (K,bps_dim) of
+        distinct codes and row i uses ``bps[obj_index[i]]``; the object MLP then runs once per code
+        (the same values as running it per row, at K/B of the cost)."""
+        obj = self.obj_mlp(bps)
+        if obj_index is not None:
+            obj = obj[obj_index]
+        c = obj + self.label_emb(labels) + self.t_mlp(timestep_embedding(t, self.cfg.cond_dim))
         return nn.functional.silu(c)
 
-    def forward(self, x: torch.Tensor, t: torch.Tensor, bps: torch.Tensor, labels: torch.Tensor) -> torch.Tensor:
-        c = self.condition(t, bps, labels)
+    def forward(
+        self, x: torch.Tensor, t: torch.Tensor, bps: torch.Tensor, labels: torch.Tensor,
+        obj_index: torch.Tensor | None = None,
+    ) -> torch.Tensor:
+        c = self.condition(t, bps, labels, obj_index)
         h = self.inp(x)
         for blk in self.blocks:
             h = blk(h, c)
@@ -353,17 +364,38 @@ class PreGraspDiffusion(nn.Module):
             raise DiffusionError(f"labels must be ({self.cfg.label_dim},) or ({n},{self.cfg.label_dim}), got {tuple(labels.shape)}")
         return self.bps_norm.normalize(bps), labels
 
-    def loss(self, x0: torch.Tensor, bps: torch.Tensor, labels: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
-        """Eq. 14: E ||eps - eps_theta(sqrt(abar) h0 + sqrt(1-abar) eps, t, M)||^2 on a batch (SI units in)."""
+    def loss(
+        self,
+        x0: torch.Tensor,
+        bps: torch.Tensor,
+        labels: torch.Tensor,
+        generator: torch.Generator | None = None,
+        obj_index: torch.Tensor | None = None,
+    ) -> torch.Tensor:
+        """Eq. 14: E ||eps - eps_theta(sqrt(abar) h0 + sqrt(1-abar) eps, t, M)||^2 on a batch (SI units in).
+
+        ``bps``: (n,bps_dim) codes, or with ``obj_index`` (n,) a (K,bps_dim) table of distinct codes
+        indexed per row (training: the object MLP then runs on K codes, not n rows)."""
         n = x0.shape[0]
-        bps, labels = self._check(bps, labels, n)
+        if obj_index is None:
+            bps, labels = self._check(bps, labels, n)
+        else:
+            table = torch.as_tensor(bps, dtype=torch.float32, device=self.device)
+            if table.ndim != 2 or table.shape[1] != self.cfg.bps_dim:
+                raise DiffusionError(f"bps table must be (K,{self.cfg.bps_dim}), got {tuple(table.shape)}")
+            if obj_index.shape != (n,):
+                raise DiffusionError(f"obj_index must be ({n},), got {tuple(obj_index.shape)}")
+            labels = torch.as_tensor(labels, dtype=torch.float32, device=self.device)
+            if labels.shape != (n, self.cfg.label_dim):
+                raise DiffusionError(f"labels must be ({n},{self.cfg.label_dim}), got {tuple(labels.shape)}")
+            bps = self.bps_norm.normalize(table)
         z0 = self.normalizer.normalize(x0.to(self.device))
         t = torch.randint(0, self.cfg.timesteps, (n,), device=self.device, generator=generator)
         eps = torch.randn(z0.shape, device=self.device, generator=generator)
         if self.cfg.label_drop > 0:
             keep = (torch.rand(n, 1, device=self.device, generator=generator) >= self.cfg.label_drop).float()
             labels = labels * keep
-        pred = self.net(self.schedule.q_sample(z0, t, eps), t, bps, labels)
+        pred = self.net(self.schedule.q_sample(z0, t, eps), t, bps, labels, obj_index)
         return ((pred - eps) ** 2).sum(-1).mean()
 
     def _x0(self, z: torch.Tensor, t: torch.Tensor, eps: torch.Tensor) -> torch.Tensor:

@@ -58,6 +58,8 @@ def train_prior(
     code = torch.as_tensor(np.asarray(bps), dtype=torch.float32, device=device)
     if not (x.shape[0] == lab.shape[0] == code.shape[0]) or x.shape[0] < 2:
         raise DiffusionError(f"need matching N>=2 rows, got {x.shape[0]}, {lab.shape[0]}, {code.shape[0]}")
+    # One code per object, not per record: the object MLP runs on the K distinct codes each step.
+    table, obj_of = torch.unique(code, dim=0, return_inverse=True)
     cfg = cfg or DiffusionConfig(bps_dim=code.shape[1])
     if cfg.bps_dim != code.shape[1]:
         raise DiffusionError(f"cfg.bps_dim={cfg.bps_dim} but bps codes have {code.shape[1]} dims")
@@ -66,7 +68,9 @@ def train_prior(
     model = PreGraspDiffusion(cfg).to(device)
     model.fit_normalizers(x, code)
     ema = copy.deepcopy(model).eval()
-    opt = torch.optim.AdamW(model.net.parameters(), lr=tc.lr, weight_decay=tc.weight_decay)
+    # fused: one pass over all parameters (the default per-tensor AdamW took ~0.05 s of a ~0.4 s CPU step).
+    opt = torch.optim.AdamW(model.net.parameters(), lr=tc.lr, weight_decay=tc.weight_decay, fused=True)
+    ema_params, model_params = list(ema.net.parameters()), list(model.net.parameters())
     sched = torch.optim.lr_scheduler.LambdaLR(
         opt,
         lambda s: min(1.0, (s + 1) / max(1, tc.warmup)) * 0.5 * (1 + np.cos(np.pi * min(s, tc.steps) / tc.steps)),
@@ -77,7 +81,7 @@ def train_prior(
     model.train()
     for step in range(tc.steps):
         idx = torch.randint(0, n, (tc.batch_size,), device=device, generator=gen)
-        loss = model.loss(x[idx], code[idx], lab[idx], generator=gen)
+        loss = model.loss(x[idx], table, lab[idx], generator=gen, obj_index=obj_of[idx])
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.net.parameters(), 1.0)
@@ -85,8 +89,7 @@ def train_prior(
         sched.step()
         with torch.no_grad():
             d = min(tc.ema_decay, (1 + step) / (10 + step))  # short EMA early so the copy tracks the start
-            for pe, pm in zip(ema.net.parameters(), model.net.parameters()):
-                pe.lerp_(pm, 1 - d)
+            torch._foreach_lerp_(ema_params, model_params, 1 - d)
         running.append(loss.item())
         if (step + 1) % tc.log_every == 0 or step + 1 == tc.steps:
             losses.append(float(np.mean(running)))

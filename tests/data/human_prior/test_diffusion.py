@@ -164,3 +164,25 @@ def test_draw_labels_respects_fixed_parts_and_counts() -> None:
     assert abs(right[:, LAYOUT.grasp_type][:, 2].mean() - 0.25) < 0.07  # tripod = 10 / 40
     none = draw_labels(combos, 3, rng, side="left", grasp_type="lateral")
     assert np.array_equal(none, np.repeat(labels_for("left", "lateral")[None], 3, 0))
+
+
+def test_loss_with_code_table_equals_per_row_codes() -> None:
+    """Training feeds a (K,bps) table + per-row object index; the loss and its gradients must equal the
+    per-row-code loss for the same noise (same method, the object MLP just runs once per object)."""
+    x, lab, code, codes = _toy(8)
+    model = PreGraspDiffusion(DiffusionConfig(bps_dim=BPS_DIM, hidden=32, n_blocks=2, cond_dim=16, timesteps=20))
+    model.fit_normalizers(torch.as_tensor(x), torch.as_tensor(code))
+    idx = torch.as_tensor([0, 9, 17, 25, 31, 3])
+    obj = torch.as_tensor([0, 0, 1, 1, 1, 0])  # _toy: rows 0..15 are object 0, 16..31 object 1
+    losses, grads = [], []
+    for kwargs in ({"bps": torch.as_tensor(code)[idx]}, {"bps": torch.as_tensor(codes), "obj_index": obj}):
+        model.zero_grad()
+        loss = model.loss(torch.as_tensor(x)[idx], labels=torch.as_tensor(lab)[idx],
+                          generator=torch.Generator().manual_seed(3), **kwargs)
+        loss.backward()
+        losses.append(loss.detach())
+        grads.append(torch.cat([p.grad.flatten() for p in model.net.obj_mlp.parameters()]))
+    torch.testing.assert_close(losses[0], losses[1], rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(grads[0], grads[1], rtol=1e-4, atol=1e-6)
+    with pytest.raises(DiffusionError, match="obj_index"):
+        model.loss(torch.as_tensor(x)[idx], torch.as_tensor(codes), torch.as_tensor(lab)[idx], obj_index=obj[:2])
