@@ -25,7 +25,15 @@ execute:
   ik: {variant: full, num_seeds: 64}
   planner: {planner: RRTConnect, time_limit_s: 2.0, max_joint_vel: 1.0, max_joint_acc: 2.0, seed: 1}
   phases: {pregrasp_offset: 0.06, pregrasp_open_fraction: 1.0, pregrasp_steps: 16, close_steps: 32,
-           squeeze_steps: 12, squeeze_delta: 0.2, lift_steps: 32, lift_height: 0.15, hold_steps: 16}
+           squeeze_steps: 12, squeeze_delta: 0.2, lift_steps: 32, lift_height: 0.15, hold_steps: 16,
+           # the open hands' spheres >= 1 cm off the object along the planned approach: the collision model's
+           # object check covers the arm links only, and approaches planned against it swept the open hand
+           # through the object (measured: every approach-phase knock-over had hand clearance < 0, e.g.
+           # vase_008 -0.8 / -2.3 cm, object thrown 21 cm). 1 cm = PhysX contact_offset (0.5 cm) + the arm's
+           # PD tracking error along the approach.
+           approach_hand_clearance: 0.01,
+           # a pre-grasp whose open fingers sit closer than that is retried farther back along the approach
+           pregrasp_offset_max: 0.12, pregrasp_offset_step: 0.03}
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
 transition:
   release_steps: 12

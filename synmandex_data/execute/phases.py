@@ -9,7 +9,8 @@ Per phase (``synmandex_data.dataset.Phase`` ids, stored per frame in the dataset
 
 - ``approach``: the planned, collision-checked arm path from the home pose to the pre-grasp
   configuration (hand ``pregrasp_offset`` m back along its approach direction, fingers open);
-- ``pregrasp``: straight joint-space move onto the grasp wrist pose, fingers still open;
+- ``pregrasp``: onto the grasp wrist pose, fingers still open: along the given Cartesian path (the
+  hand root on a straight line along its approach direction) or, without one, a straight joint-space move;
 - ``close``: fingers from open to the refined grasp joints;
 - ``squeeze``: fingers driven ``squeeze_delta`` rad past the grasp along each joint's closing
   direction (grasp minus open), clipped to the joint limits;
@@ -45,6 +46,27 @@ class PhaseConfig:
     lift_height: float = 0.15
     hold_steps: int = 16
     approach_min_steps: int = 8
+    approach_hand_clearance: float | None = None
+    """m: least clearance of the moving hands' spheres from the object along the planned approach
+    (None: the arm-only object check of the collision model, the generator's default)"""
+    pregrasp_offset_max: float | None = None
+    """m: when the approach to the ``pregrasp_offset`` pose cannot be planned, retry farther back in
+    ``pregrasp_offset_step`` increments up to this (None: no retries)"""
+    pregrasp_offset_step: float = 0.03
+
+    def pregrasp_offsets(self) -> list[float]:
+        """The back-off distances (m) to try, nearest first."""
+        out = [float(self.pregrasp_offset)]
+        if self.pregrasp_offset_max is not None:
+            while out[-1] + self.pregrasp_offset_step <= float(self.pregrasp_offset_max) + 1e-9:
+                out.append(out[-1] + float(self.pregrasp_offset_step))
+        return out
+
+    def pregrasp_steps_for(self, offset: float) -> int:
+        """Steps of the pregrasp move for a back-off of ``offset`` m: the configured speed kept."""
+        if self.pregrasp_offset <= 0:
+            return int(self.pregrasp_steps)
+        return max(int(self.pregrasp_steps), int(np.ceil(self.pregrasp_steps * offset / self.pregrasp_offset - 1e-9)))
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "PhaseConfig":
@@ -57,6 +79,12 @@ class PhaseConfig:
             raise PhaseError(f"phases.pregrasp_open_fraction must be in [0, 1], got {cfg.pregrasp_open_fraction}")
         if cfg.lift_height <= 0 or cfg.pregrasp_offset < 0:
             raise PhaseError("phases.lift_height must be > 0 and pregrasp_offset >= 0")
+        if cfg.pregrasp_offset_max is not None and (cfg.pregrasp_offset_max < cfg.pregrasp_offset
+                                                    or cfg.pregrasp_offset_step <= 0):
+            raise PhaseError(f"phases.pregrasp_offset_max ({cfg.pregrasp_offset_max}) must be >= pregrasp_offset "
+                             f"({cfg.pregrasp_offset}) and pregrasp_offset_step > 0 ({cfg.pregrasp_offset_step})")
+        if cfg.approach_hand_clearance is not None and not np.isfinite(cfg.approach_hand_clearance):
+            raise PhaseError(f"phases.approach_hand_clearance must be finite or null, got {cfg.approach_hand_clearance}")
         return cfg
 
 
@@ -96,9 +124,21 @@ def squeeze_target(grasp: np.ndarray, open_: np.ndarray, delta: float, lower: np
     return np.clip(grasp + delta * direction, lower, upper)
 
 
+def resample(start: np.ndarray, waypoints: np.ndarray, steps: int) -> np.ndarray:
+    """``steps`` targets along the polyline ``start -> waypoints[0] -> ... -> waypoints[-1]`` (uniform in
+    waypoint index, smoothstep timing); the last is exactly ``waypoints[-1]``."""
+    knots = np.concatenate([np.asarray(start, dtype=np.float64)[None], np.asarray(waypoints, dtype=np.float64)])
+    s = np.arange(1, steps + 1) / steps
+    s = s * s * (3 - 2 * s) * (len(knots) - 1)
+    i = np.minimum(np.floor(s).astype(int), len(knots) - 2)
+    frac = (s - i)[:, None]
+    return (1 - frac) * knots[i] + frac * knots[i + 1]
+
+
 def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndarray, grasp: np.ndarray,
                lift: np.ndarray, sides: list[str], open_hands: dict[str, np.ndarray], limits: np.ndarray,
-               cfg: PhaseConfig) -> ArmHandPlan:
+               cfg: PhaseConfig, pregrasp_path: np.ndarray | None = None,
+               pregrasp_steps: int | None = None) -> ArmHandPlan:
     """Compose the phases from 36-D configurations.
 
     ``approach_path`` (T, 36): the retimed approach at the control rate (row 0 = home, last =
@@ -106,6 +146,9 @@ def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndar
     fingers open; ``grasp`` the arms at the grasp and the fingers at the refined grasp; ``lift`` the
     arms raised (fingers as in ``grasp``). ``open_hands``: side -> (12,) open finger pose.
     ``limits`` (36, 2). Arms/hands of sides not in ``sides`` stay at ``home`` throughout.
+    ``pregrasp_path`` (W, 36): optional arm waypoints after ``pregrasp`` ending at the grasp arms (e.g. the
+    straight Cartesian back-off path reversed; its finger columns are ignored, the fingers stay open);
+    ``pregrasp_steps``: that phase's length (default ``cfg.pregrasp_steps``).
     """
     for name, q in (("home", home), ("pregrasp", pregrasp), ("grasp", grasp), ("lift", lift)):
         if np.shape(q) != (36,) or not np.isfinite(q).all():
@@ -125,7 +168,8 @@ def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndar
         lifted[hand] = closed[hand]
     segments = [
         (Phase.APPROACH, approach),
-        (Phase.PREGRASP, linear(pregrasp, pre_close, cfg.pregrasp_steps)),
+        (Phase.PREGRASP, _pregrasp_rows(pregrasp, pre_close, pregrasp_path, sides,
+                                        int(pregrasp_steps or cfg.pregrasp_steps))),
         (Phase.CLOSE, linear(pre_close, grasp, cfg.close_steps)),
         (Phase.SQUEEZE, linear(grasp, closed, cfg.squeeze_steps)),
         (Phase.LIFT, linear(closed, lifted, cfg.lift_steps)),
@@ -140,3 +184,20 @@ def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndar
     actions = np.clip(np.concatenate(actions), limits[:, 0], limits[:, 1])
     return ArmHandPlan(actions.astype(np.float32), np.concatenate(phase).astype(np.int64), boundaries,
                        {"home": home, "pregrasp": pregrasp, "grasp": grasp, "squeezed": closed, "lift": lifted})
+
+
+def _pregrasp_rows(pregrasp: np.ndarray, pre_close: np.ndarray, path: np.ndarray | None, sides: list[str],
+                   steps: int) -> np.ndarray:
+    """The pregrasp phase: joint-linear to ``pre_close`` or along ``path``'s arm waypoints (fingers of
+    ``pre_close`` throughout), ending exactly at ``pre_close``."""
+    if path is None or not len(path):
+        return linear(pregrasp, pre_close, steps)
+    path = np.asarray(path, dtype=np.float64)
+    if path.ndim != 2 or path.shape[1] != 36 or not np.isfinite(path).all():
+        raise PhaseError(f"pregrasp_path must be a finite (W, 36) array, got shape {path.shape}")
+    way = np.repeat(pre_close[None], len(path), 0)
+    for side in sides:
+        arm = hand_slices(side)[0]
+        way[:, arm] = path[:, arm]
+    way[-1] = pre_close
+    return resample(pregrasp, way, steps)

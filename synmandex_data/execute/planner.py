@@ -390,3 +390,50 @@ def retime(path, dt: float, max_vel, max_acc=None) -> np.ndarray:
             out[sel] = path[i] + u[:, None] * (path[i + 1] - path[i])
     out[0], out[-1] = path[0], path[-1]
     return out
+
+
+# ------------------------------------------------------------------------------------------------
+# robot approach validity: the sphere model's checks AND the moving hands kept off the object
+# ------------------------------------------------------------------------------------------------
+def hand_object_clearance(model, q: np.ndarray, points: np.ndarray, sides) -> np.ndarray:
+    """(K,) least clearance (m, negative = penetration) between the hand spheres (palm + fingers) of
+    ``sides`` ("left" / "right") and world points (M, 3) m, for 36-D configurations ``q`` (K, 36) rad.
+
+    ``model`` is a :class:`~synmandex_data.execute.collision.RobotSphereModel`. Its ``arm_object``
+    check covers the arm links only (a grasping hand must reach the object), so a path planned
+    against it alone may sweep the open hand through the object on its way to the pre-grasp."""
+    import torch
+
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim != 2 or q.shape[1] != 36:
+        raise PlannerError(f"q must be (K, 36), got shape {q.shape}")
+    if not len(pts):
+        return np.full(len(q), np.inf)
+    side_ids = [{"left": 0, "right": 1}[s] for s in sides]
+    with torch.no_grad():
+        centres = model.spheres(torch.as_tensor(q, dtype=model.dtype, device=model.device))
+        hand = ~model.sphere_is_arm
+        sel = torch.nonzero(hand & torch.isin(model.sphere_side, torch.as_tensor(side_ids, device=model.device))).flatten()
+        p = torch.as_tensor(pts, dtype=model.dtype, device=model.device)
+        near = torch.cdist(centres[:, sel], p[None].expand(len(q), -1, -1)).amin(-1) - model.radii[sel]
+    return near.amin(1).cpu().numpy().astype(np.float64)
+
+
+def approach_checker(model, q_fixed: np.ndarray, arm_idx: np.ndarray, points: np.ndarray, margins, sides,
+                     hand_clearance: float | None) -> IsValidFn:
+    """Batched ``is_valid`` over the joints ``arm_idx`` (every other joint fixed at ``q_fixed`` (36,)):
+    the sphere model's checks under ``margins`` and, unless ``hand_clearance`` is None, every hand
+    sphere of ``sides`` at least ``hand_clearance`` m from the object points (M, 3)."""
+    q_fixed = np.asarray(q_fixed, dtype=np.float64)
+    arm_idx = np.asarray(arm_idx)
+
+    def is_valid(arms: np.ndarray) -> np.ndarray:
+        full = np.repeat(q_fixed[None], len(arms), 0)
+        full[:, arm_idx] = np.asarray(arms)
+        ok = model.is_collision_free(full, points, margins)
+        if hand_clearance is not None:
+            ok &= hand_object_clearance(model, full, points, sides) >= hand_clearance
+        return ok
+
+    return is_valid

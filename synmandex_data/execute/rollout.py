@@ -78,16 +78,21 @@ def rotation_angle(q0: np.ndarray, q1: np.ndarray) -> float:
     return float(2 * np.arccos(min(1.0, d)))
 
 
-def classify(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig) -> tuple[FailureReason | None, float]:
+def classify(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig,
+             reference: np.ndarray | None = None) -> tuple[FailureReason | None, float]:
     """(failure or None, max lift m) of an object track (T+1, 7) under a plan's per-step phases (T,).
 
-    ``track[0]`` is the start pose; ``track[t + 1]`` the pose after step ``t``."""
+    ``track[0]`` is the start pose; ``track[t + 1]`` the pose after step ``t``. ``reference`` (R, 7),
+    optional: the object's own track from the same start with the robot holding still (an object
+    that settles or rolls on the table by itself); the disturbance before the close is then measured
+    from ``reference[t + 1]`` (its last row past its end) instead of from the start pose."""
     start = track[0]
     before_close = np.nonzero(phase < Phase.CLOSE)[0]
     for t in before_close:
         pose = track[t + 1]
-        if (np.linalg.norm(pose[:3] - start[:3]) > cfg.disturb_translation
-                or rotation_angle(start[3:], pose[3:]) > cfg.disturb_rotation):
+        ref = start if reference is None else reference[min(t + 1, len(reference) - 1)]
+        if (np.linalg.norm(pose[:3] - ref[:3]) > cfg.disturb_translation
+                or rotation_angle(ref[3:], pose[3:]) > cfg.disturb_rotation):
             return FailureReason.disturbed_before_grasp, 0.0
     lift_steps = np.nonzero(phase >= Phase.LIFT)[0]
     rise = track[lift_steps + 1, 2] - start[2]

@@ -174,7 +174,12 @@ class ObjectTrials:
         return pts if extra is None or not len(extra) else np.concatenate([pts, extra])
 
     def lift_plan(self, kf: Keyframe, sol, seed: int, extra_points=None) -> tuple[ArmHandPlan | None, str | None, str]:
-        """(plan, failure, stage): pre-grasp / lift moves, planned approach, phases."""
+        """(plan, failure, stage): pre-grasp / lift moves, planned approach, phases.
+
+        The pre-grasp is ``phases.pregrasp_offset`` m back along each hand's approach direction, fingers
+        open; when no approach to it can be planned (the open hand too close to the object there, or no
+        collision-free path), it is retried farther back (``PhaseConfig.pregrasp_offsets``). The hand
+        then moves in along the straight back-off path, reversed."""
         from synmandex_data.execute.cartesian import straight_move
 
         if sol.failure is not None:
@@ -185,37 +190,43 @@ class ObjectTrials:
         f = self.phase_cfg.pregrasp_open_fraction
         for s in sides:
             pre[hand_slices(s)[1]] = (1 - f) * kf.hands[s].joints + f * self.motions.open_hands[s]
-        back = straight_move(pre, {s: kf.hands[s].backed_off(self.phase_cfg.pregrasp_offset) for s in sides},
-                             device=self.device)
         up = straight_move(q_grasp, {s: kf.hands[s].raised(self.phase_cfg.lift_height) for s in sides},
                            device=self.device)
-        if max(list(back.pos_err.values()) + list(up.pos_err.values())) > self.ik_cfg.reject_wrist_pos:
+        if max(up.pos_err.values()) > self.ik_cfg.reject_wrist_pos:
             return None, "ik_unreachable", "pregrasp_or_lift_ik"
-        approach = self._plan_approach(back.q, sides, self._points(kf, seed, extra_points))
-        if approach is None:
-            return None, "arm_collision", "approach_plan"
-        plan = build_plan(home=self.home, approach_path=approach, pregrasp=back.q, grasp=q_grasp, lift=up.q,
-                          sides=sides, open_hands=self.motions.open_hands, limits=self.limits, cfg=self.phase_cfg)
-        return plan, None, "plan"
+        points = self._points(kf, seed, extra_points)
+        failure = ("ik_unreachable", "pregrasp_or_lift_ik")
+        for offset in self.phase_cfg.pregrasp_offsets():
+            back = straight_move(pre, {s: kf.hands[s].backed_off(offset) for s in sides}, device=self.device)
+            if max(back.pos_err.values()) > self.ik_cfg.reject_wrist_pos:
+                continue
+            approach = self._plan_approach(back.q, sides, points)
+            if approach is None:
+                failure = ("arm_collision", "approach_plan")
+                continue
+            inward = np.concatenate([back.path[::-1][1:], pre[None]])  # back-off path reversed, ends at the grasp
+            plan = build_plan(home=self.home, approach_path=approach, pregrasp=back.q, grasp=q_grasp, lift=up.q,
+                              sides=sides, open_hands=self.motions.open_hands, limits=self.limits, cfg=self.phase_cfg,
+                              pregrasp_path=inward, pregrasp_steps=self.phase_cfg.pregrasp_steps_for(offset))
+            plan.waypoints["pregrasp_offset"] = np.array([offset])
+            return plan, None, "plan"
+        return None, failure[0], failure[1]
 
     def _plan_approach(self, q_pre: np.ndarray, sides: list[str], points: np.ndarray) -> np.ndarray | None:
-        from synmandex_data.execute.planner import plan_joint_path, retime
+        """Retimed home -> ``q_pre`` path (T, 36), arms planned against the object (and clutter) points with
+        the IK margins and, with ``phases.approach_hand_clearance``, the moving hands kept that far off them
+        (the collision model's own object check covers the arm links only); None when unsolved."""
+        from synmandex_data.execute.planner import approach_checker, plan_joint_path, retime
 
         arm_idx = np.concatenate([np.arange(36)[hand_slices(s)[0]] for s in sides])
-
-        def embed(arms: np.ndarray) -> np.ndarray:
-            full = np.repeat(q_pre[None], len(arms), 0)
-            full[:, arm_idx] = arms
-            return full
-
-        def is_valid(arms: np.ndarray) -> np.ndarray:
-            return self.collision.is_collision_free(embed(np.asarray(arms)), points, self.ik_cfg.margins)
-
+        is_valid = approach_checker(self.collision, q_pre, arm_idx, points, self.ik_cfg.margins, sides,
+                                    self.phase_cfg.approach_hand_clearance)
         res = plan_joint_path(self.home[arm_idx], q_pre[arm_idx], self.limits[arm_idx, 0], self.limits[arm_idx, 1],
                               is_valid, self.planner_cfg)
         if not res.solved:
             return None
-        path = embed(res.path)
+        path = np.repeat(q_pre[None], len(res.path), 0)
+        path[:, arm_idx] = res.path
         frac = np.linspace(0.0, 1.0, len(path))[:, None]
         for s in sides:
             h = hand_slices(s)[1]
@@ -254,15 +265,35 @@ class ObjectTrials:
                 track.append(_obj_pose(u))
         except SimulationError:
             return LiftOutcome(kf, False, "sim_unstable", "lift_rollout")
+        qpos_end = u.agent.get_qpos_ordered()[0].cpu().numpy()  # read before a reference run resets the env
         failure, max_lift = classify(np.array(track), plan.phase, self.admission)
+        if failure is not None and failure.value == "disturbed_before_grasp":
+            # an object that rolls or settles by itself (measured: ball_006 1.3 cm / 11 deg in 60 steps with
+            # the robot still) is not disturbed by the approach: measure from its own robot-free track
+            failure, max_lift = classify(np.array(track), plan.phase, self.admission,
+                                         self._still_track(env, kf, plan, seed))
         if failure is not None:
             return LiftOutcome(kf, False, failure.value, "lift_rollout", max_lift, plan=plan, frames=frames)
         if protocol.bimanual and not (bool(_to_float(info["left_touching"])) and bool(_to_float(info["right_touching"]))):
             return LiftOutcome(kf, False, "single_hand", "two_hand_possession", max_lift, plan=plan, frames=frames)
-        state = Possession(qpos=u.agent.get_qpos_ordered()[0].cpu().numpy(), object_pose=track[-1],
+        state = Possession(qpos=qpos_end, object_pose=track[-1],
                            targets=plan.actions[-1], object_id=self.asset.object_id,
                            extras={"object_yaw": float(kf.object_yaw), "seed": int(seed)})
         return LiftOutcome(kf, True, None, "valid", max_lift, state, plan, frames)
+
+    def _still_track(self, env, kf: Keyframe, plan: ArmHandPlan, seed: int) -> np.ndarray:
+        """The object's world poses (n+1, 7) from the same reset with the robot held at the plan's first
+        target for the n steps before the fingers close."""
+        from synmandex_data.dataset.schema import Phase
+
+        env.reset(seed=int(seed), options={"object_yaw": float(kf.object_yaw)})
+        u = env.unwrapped
+        hold = torch.as_tensor(plan.actions[:1], dtype=torch.float32)
+        track = [_obj_pose(u)]
+        for _ in range(int(np.sum(plan.phase < Phase.CLOSE))):
+            env.step(hold)
+            track.append(_obj_pose(u))
+        return np.array(track)
 
     def run_transition(self, protocol: Protocol, lift: LiftOutcome, target_xy, seed: int) -> TransitionOutcome:
         """The protocol's scripted transition from ``lift.possession`` in its env; the env's verdict."""

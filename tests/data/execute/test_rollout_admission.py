@@ -29,3 +29,14 @@ def test_slip_lift_failed_and_disturbed():
     assert classify(_track(np.full(15, 0.005)), PHASES, AdmissionConfig())[0] == FailureReason.lift_failed
     assert classify(_track(np.linspace(0, 0.14, 15), pre_shift=0.02), PHASES,
                     AdmissionConfig())[0] == FailureReason.disturbed_before_grasp
+
+
+def test_disturbance_is_measured_from_the_robot_free_reference_track():
+    moving = _track(np.linspace(0, 0.14, 15), pre_shift=0.02)  # the object rolls 2 cm before the close
+    assert classify(moving, PHASES, AdmissionConfig())[0] == FailureReason.disturbed_before_grasp
+    still = moving[:6].copy()  # it rolls the same 2 cm with the robot held still: not the approach's doing
+    fail, lift = classify(moving, PHASES, AdmissionConfig(), reference=still)
+    assert fail is None and abs(lift - 0.14) < 1e-9
+    other = still.copy()
+    other[1:, 0] = -0.01  # it rolls the other way by itself: the approach moved it 3 cm
+    assert classify(moving, PHASES, AdmissionConfig(), reference=other)[0] == FailureReason.disturbed_before_grasp
