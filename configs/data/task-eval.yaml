@@ -15,7 +15,11 @@ source: random            # keyframe source: random (Optimization-only) | human_
 admitted_only: true       # trial keyframes only from statically admitted grasps (false: any, e.g. Table 6 rows)
 n_seeds: 24               # one-hand candidates per hand and object
 trials_per_object: 2      # executable keyframes per protocol and object (best Q1 first)
-two_hand: [joint, paired] # two-hand keyframe sources, in order: refined together | paired from one-hand ones
+two_hand: [paired, joint] # two-hand keyframe sources, in order: paired from one-hand ones | refined together.
+                          # Paired first: every two-hand protocol here ends with ONE hand holding (receiver,
+                          # stabilizer, placing hand), and only a paired keyframe's hands were each refined and
+                          # admitted as one-hand force-closure grasps; a jointly refined hand alone is unchecked
+                          # (measured, heldout_random: 12 of 19 valid joint-keyframe handover trials dropped it at release)
 prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
 execute:
   object_xy: [0.0, 0.0]
