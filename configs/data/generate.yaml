@@ -25,7 +25,11 @@ execute:
   ik: {variant: full, num_seeds: 240}
   planner: {planner: RRTConnect, time_limit_s: 2.0, max_joint_vel: 1.0, max_joint_acc: 2.0, seed: 1}
   phases: {pregrasp_offset: 0.06, pregrasp_steps: 16, close_steps: 32, squeeze_steps: 12, squeeze_delta: 0.2,
-           lift_steps: 32, lift_height: 0.15, hold_steps: 16}
+           lift_steps: 32, lift_height: 0.15, hold_steps: 16,
+           # as in task-eval.yaml: the open hands kept >= 1 cm off the object along the planned approach (the
+           # sphere model's object check covers arm links only; knocked-over approaches measured hand
+           # clearance -0.8 / -2.3 cm), and a pre-grasp too close for that retried 3 cm farther back, up to 12 cm
+           approach_hand_clearance: 0.01, pregrasp_offset_max: 0.12, pregrasp_offset_step: 0.03}
   appearance: false       # Table 13 per-episode object HSV / table RGB / roughness randomization (visual only: the synthetic cloud ignores it)
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
 out_dir: outputs/generate

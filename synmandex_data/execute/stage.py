@@ -3,10 +3,8 @@
 For the statically admitted grasps (best G1 first, at most ``max_rollouts``) and the ``ik_yaws``
 table yaws of ``yaws`` that an exact closed-form wrist-reachability check ranks first: keyframe (object at its rest pose on the table, hands in the world), one batched IK solve
 over every (grasp, yaw) pair, the first yaw with a valid solution kept per grasp; then the
-pre-grasp (back-off along the approach, fingers open) and the lift (``lift_height`` up) by short
-straight-line moves from the grasp solution (:mod:`.cartesian`), the approach from home planned
-with OMPL in the moving arms' joint space against the sphere model (:mod:`.planner`), the
-phases composed (:mod:`.phases`) and executed in ``SynManDex-Lift-v0`` (:mod:`.rollout`).
+pre-grasp, lift, planned approach and phases of :mod:`.grasp_motion` (the same as the task
+trials'), executed in ``SynManDex-Lift-v0`` (:mod:`.rollout`).
 
 Every candidate yields a row for the generator's funnel (``synmandex_data.report``); admitted ones
 also yield an episode (frames + metadata).
@@ -23,9 +21,9 @@ import torch
 from synmandex_data.config import known_fields
 from synmandex_data.records import FailureReason, RefinedGrasp
 
-from .cartesian import straight_move
+from .grasp_motion import GraspMotionPlanner
 from .keyframes import Keyframe, make_keyframe
-from .phases import PhaseConfig, build_plan, hand_slices
+from .phases import PhaseConfig, hand_slices
 from .rollout import AdmissionConfig, Rollout, RolloutRunner
 
 
@@ -150,6 +148,8 @@ class ObjectExecutor:
         """yaws of the last :meth:`yaw_order` call at which every hand's wrist pose has a
         collision-free closed-form IK branch (a diagnostic for the funnel)"""
         self.limits = torch.stack([self.collision.kin.lower, self.collision.kin.upper], 1).cpu().numpy().astype(np.float64)
+        self.motion = GraspMotionPlanner(self.collision, self.home, self.open_hands, self.limits, self.ik_cfg,
+                                         self.planner_cfg, self.phase_cfg, cfg.dt, device)
         env_kwargs = {"appearance": cfg.appearance, **(env_kwargs or {})}
         self.runner = RolloutRunner(asset.object_id, object_dir, record=cfg.record, num_points=cfg.num_points,
                                     object_xy=cfg.object_xy, admission=AdmissionConfig.from_dict(dict(cfg.admission)),
@@ -223,66 +223,16 @@ class ObjectExecutor:
 
     # ------------------------------------------------------------------ one candidate
     def execute(self, grasp: RefinedGrasp, keyframe: Keyframe, sol, seed: int) -> ExecutedCandidate:
+        """Plan (:class:`.grasp_motion.GraspMotionPlanner`) and roll out one solved keyframe."""
         if sol.failure is not None:
             return ExecutedCandidate(grasp, keyframe, sol, sol.failure, "ik")
-        t0 = time.perf_counter()
-        sides = list(keyframe.hands)
-        q_grasp = np.asarray(sol.q, dtype=np.float64)
-        pre_start = q_grasp.copy()
-        for s in sides:
-            pre_start[hand_slices(s)[1]] = self._open_fraction(keyframe.hands[s].joints, s)
-        back = straight_move(pre_start, {s: keyframe.hands[s].backed_off(self.phase_cfg.pregrasp_offset) for s in sides},
-                             device=self.device)
-        up = straight_move(q_grasp, {s: keyframe.hands[s].raised(self.phase_cfg.lift_height) for s in sides},
-                           device=self.device)
-        q_pre, q_lift = back.q, up.q
-        timings = {"local_ik_s": time.perf_counter() - t0}
-        if max(list(back.pos_err.values()) + list(up.pos_err.values())) > self.ik_cfg.reject_wrist_pos:
-            return ExecutedCandidate(grasp, keyframe, sol, FailureReason.ik_unreachable, "pregrasp_or_lift_ik",
-                                     timings=timings)
         pts = world_points(self.asset, keyframe.world_from_object, self.cfg.object_points, seed)
         t0 = time.perf_counter()
-        approach = self._plan_approach(q_pre, sides, pts)
-        timings["plan_s"] = time.perf_counter() - t0
-        if approach is None:
-            return ExecutedCandidate(grasp, keyframe, sol, FailureReason.arm_collision, "approach_plan", timings=timings)
-        plan = build_plan(home=self.home, approach_path=approach, pregrasp=q_pre, grasp=q_grasp, lift=q_lift,
-                          sides=sides, open_hands=self.open_hands, limits=self.limits, cfg=self.phase_cfg)
+        plan, failure, stage = self.motion.plan(keyframe, np.asarray(sol.q, dtype=np.float64), pts)
+        timings = {"plan_s": time.perf_counter() - t0}
+        if plan is None:
+            return ExecutedCandidate(grasp, keyframe, sol, failure, stage, timings=timings)
         t0 = time.perf_counter()
         rollout = self.runner.run(plan, seed=seed, object_yaw=keyframe.object_yaw)
         timings["rollout_s"] = time.perf_counter() - t0
         return ExecutedCandidate(grasp, keyframe, sol, rollout.failure, "rollout", rollout, plan, timings)
-
-    def _open_fraction(self, grasp_joints: np.ndarray, side: str) -> np.ndarray:
-        f = self.phase_cfg.pregrasp_open_fraction
-        return (1 - f) * np.asarray(grasp_joints) + f * self.open_hands[side]
-
-    def _plan_approach(self, q_pre: np.ndarray, sides: list[str], points: np.ndarray) -> np.ndarray | None:
-        """Planner waypoints (W, 36) home -> q_pre in the moving arms' joints (hands interpolated
-        linearly from open to the pre-grasp fingers along the path), or None when unsolved."""
-        from .planner import plan_joint_path, retime
-
-        arm_idx = np.concatenate([np.arange(36)[hand_slices(s)[0]] for s in sides])
-        fixed = q_pre.copy()  # hands at the pre-grasp fingers for the check (open-ish: the widest)
-
-        def embed(arms: np.ndarray) -> np.ndarray:
-            full = np.repeat(fixed[None], len(arms), 0)
-            full[:, arm_idx] = arms
-            return full
-
-        def is_valid(arms: np.ndarray) -> np.ndarray:
-            return self.collision.is_collision_free(embed(np.asarray(arms)), points, self.ik_cfg.margins)
-
-        start = self.home[arm_idx]
-        res = plan_joint_path(start, q_pre[arm_idx], self.limits[arm_idx, 0], self.limits[arm_idx, 1], is_valid,
-                              self.planner_cfg)
-        if not res.solved:
-            return None
-        path = embed(res.path)
-        frac = np.linspace(0.0, 1.0, len(path))[:, None]
-        for s in sides:
-            h = hand_slices(s)[1]
-            path[:, h] = (1 - frac) * self.home[h] + frac * q_pre[h]
-        path[0] = self.home
-        cfg = self.planner_cfg
-        return retime(path, self.cfg.dt, cfg.max_joint_vel, cfg.max_joint_acc)
