@@ -178,8 +178,8 @@ class ObjectTrials:
 
         The pre-grasp is ``phases.pregrasp_offset`` m back along each hand's approach direction, fingers
         open; when no approach to it can be planned (the open hand too close to the object there, or no
-        collision-free path), it is retried farther back (``PhaseConfig.pregrasp_offsets``). The hand
-        then moves in along the straight back-off path, reversed."""
+        collision-free path), it is retried farther back (``PhaseConfig.pregrasp_offsets``), at the same
+        inward speed."""
         from synmandex_data.execute.cartesian import straight_move
 
         if sol.failure is not None:
@@ -204,10 +204,11 @@ class ObjectTrials:
             if approach is None:
                 failure = ("arm_collision", "approach_plan")
                 continue
-            inward = np.concatenate([back.path[::-1][1:], pre[None]])  # back-off path reversed, ends at the grasp
+            # joint-linear inward move (the generator's): following the reversed back-off path instead was
+            # measured to change single lifts either way (apple_005: 14.7 -> -0.7 cm) with no gain shown
             plan = build_plan(home=self.home, approach_path=approach, pregrasp=back.q, grasp=q_grasp, lift=up.q,
                               sides=sides, open_hands=self.motions.open_hands, limits=self.limits, cfg=self.phase_cfg,
-                              pregrasp_path=inward, pregrasp_steps=self.phase_cfg.pregrasp_steps_for(offset))
+                              pregrasp_steps=self.phase_cfg.pregrasp_steps_for(offset))
             plan.waypoints["pregrasp_offset"] = np.array([offset])
             return plan, None, "plan"
         return None, failure[0], failure[1]
