@@ -21,6 +21,7 @@ POLICY_CONFIGS: dict[str, type["PolicyConfig"]] = {}
 """registry: policy name -> config class"""
 
 READOUTS = ("queries", "pooled")
+LOC_PARAMS = ("state", "absolute")
 
 
 class PolicyConfigError(ValueError):
@@ -59,8 +60,19 @@ class PolicyConfig:
     """points the encoder consumes per observation (after robot-point removal, resampled to this count)"""
     use_robot_points: bool = True
     readout: str = "queries"
-    use_state: bool = False
-    """append the normalized 36-D joint state as one extra point-side token (off: the paper conditions on P_t only)"""
+    use_state: bool = True
+    """proprioception: the normalized 36-D joint state as one extra point-side token (queries readout) or
+    concatenated to the pooled feature (pooled readout). Paper Sec. 3.3: the policy "relies on visual geometry
+    and proprioception"; measured: without it (and with ``loc_param="absolute"``) 128 demo frames did not
+    overfit below ~1.3 rad teacher-forced L2 (see docs/policy_summary.md)"""
+    loc_param: str = "state"
+    """where the truncated normal's location comes from: ``"state"``: normalized current joint state plus a learned
+    offset (the head predicts the motion; zero output holds the current pose), ``"absolute"``: the head predicts the
+    location itself (zero output = the mean training action). Either way the distribution is a TN over ABSOLUTE
+    joint targets bounded by the joint limits (Eq. 10-11 unchanged)."""
+    loc_margin: float = 0.1
+    """``loc_param="state"`` with ``loc_in_box``: the location is softly bounded to the joint box widened by this
+    fraction of each joint's range (identity inside the box; keeps the NLL bounded for targets at a limit)"""
     d_model: int = 128
     levels: list[SetAbstractionConfig] = field(default_factory=default_levels)
     fps_backend: str = "auto"
@@ -93,6 +105,10 @@ class PolicyConfig:
             raise PolicyConfigError(f"policy {self.type}: d_model {self.d_model} not divisible by num_heads {self.num_heads}")
         if not 0.0 <= self.nll_beta <= 1.0:
             raise PolicyConfigError(f"policy {self.type}: nll_beta must be in [0, 1], got {self.nll_beta}")
+        if self.loc_param not in LOC_PARAMS:
+            raise PolicyConfigError(f"policy {self.type}: loc_param must be one of {LOC_PARAMS}, got {self.loc_param!r}")
+        if not 0.0 < self.loc_margin <= 1.0:
+            raise PolicyConfigError(f"policy {self.type}: loc_margin must be in (0, 1], got {self.loc_margin}")
         if self.min_scale <= 0 or self.action_std_floor <= 0:
             raise PolicyConfigError(f"policy {self.type}: min_scale and action_std_floor must be > 0")
         if not self.levels:
@@ -100,6 +116,11 @@ class PolicyConfig:
         if self.levels[0].npoint > self.num_points:
             raise PolicyConfigError(f"policy {self.type}: first level samples {self.levels[0].npoint} centres from "
                                     f"{self.num_points} points")
+
+    @property
+    def robot_aware(self) -> bool:
+        """True when the policy sees the robot: its points, its joint state, or a state-relative location."""
+        return self.use_robot_points or self.use_state or self.loc_param == "state"
 
     def to_dict(self) -> dict[str, Any]:
         """Plain-type dict (with ``type``), safe for ``torch.save`` / ``weights_only=True`` loads."""
@@ -117,9 +138,19 @@ class PointNetPolicyConfig(PolicyConfig):
 @register_policy("scene_only")
 @dataclass
 class SceneOnlyPolicyConfig(PolicyConfig):
-    """Ablation: robot points (segment ROBOT) removed before encoding."""
+    """Ablation: no robot awareness: robot points (segment ROBOT) removed before encoding, no joint state token,
+    absolute location (a state-relative location would hand the current joint state to the head)."""
 
     use_robot_points: bool = False
+    use_state: bool = False
+    loc_param: str = "absolute"
+
+    def validate(self) -> None:
+        super().validate()
+        if self.robot_aware:
+            raise PolicyConfigError("policy scene_only must not see the robot: needs use_robot_points=false, "
+                                    f"use_state=false, loc_param='absolute' (got {self.use_robot_points}, "
+                                    f"{self.use_state}, {self.loc_param!r})")
 
 
 @register_policy("pooled")
@@ -145,6 +176,9 @@ def make_config(name: str, **overrides: Any) -> PolicyConfig:
 def config_from_dict(data: dict[str, Any]) -> PolicyConfig:
     """Inverse of :meth:`PolicyConfig.to_dict`."""
     data = dict(data)
+    # checkpoints written before the option existed predicted absolute locations
+    data.setdefault("loc_param", "absolute")
+    data.setdefault("use_state", False)
     name = data.pop("type", None)
     if name is None:
         raise PolicyConfigError("policy config has no 'type' field")

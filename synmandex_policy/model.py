@@ -2,9 +2,15 @@
 
 ``p(a_{t:t+H-1} | P_t) = prod_tau TN(a_{t+tau}; mu, sigma, a_min, a_max)`` with ``a_min``/``a_max`` the
 36 joint limits. Inputs (a batch dict, dataset keys): ``observation.pointcloud (B, N, 3)`` world-frame
-points (m), ``observation.pointcloud_segment (B, N)`` ids, ``observation.state (B, 36)`` rad (used only
-with ``use_state``). Outputs: normalized ``loc``/``scale`` of ``(B, H, 36)``; :meth:`ChunkPolicy.predict_chunk`
-returns absolute joint targets (rad) inside the limits.
+points (m), ``observation.pointcloud_segment (B, N)`` ids, ``observation.state (B, 36)`` rad (the joint state: a
+token with ``use_state``, the origin of the location with ``loc_param="state"``). Outputs: normalized
+``loc``/``scale`` of ``(B, H, 36)``; :meth:`ChunkPolicy.predict_chunk` returns absolute joint targets
+(rad) inside the limits.
+
+Location parameterization (``loc_param``): ``"state"`` (default) ``loc = norm(q_t) + head``: the head
+predicts the motion from the current joint state, so zero output holds the current pose; ``"absolute"``
+``loc = head`` (zero output = the mean training action). The likelihood is the same Eq. 10-11 TN over
+absolute targets in both cases; only the network's job differs (measured in docs/policy_summary.md).
 """
 from __future__ import annotations
 
@@ -25,6 +31,19 @@ ACTION_KEY = "action"
 PAD_KEY = "action_is_pad"
 
 
+def soft_clamp(x: torch.Tensor, low: torch.Tensor, high: torch.Tensor, band: torch.Tensor) -> torch.Tensor:
+    """Smooth clamp of ``x`` into ``[low, high]``: ``x - band*softplus((x-high)/band) + band*softplus((low-x)/band)``.
+
+    Deviates from ``x`` by less than ``band * exp(-d / band)`` at distance ``d`` inside the interval and
+    tends to the bound outside; its derivative is positive everywhere. ``band > 0`` broadcasts like ``x``.
+    Evaluated in the algebraically equal form anchored at the nearer bound (``z + softplus(-z) = softplus(z)``),
+    so a far-out ``x`` lands on the bound without cancellation."""
+    sp = torch.nn.functional.softplus
+    upper = high - band * sp((high - x) / band) + band * sp((low - x) / band)
+    lower = low + band * sp((x - low) / band) - band * sp((x - high) / band)
+    return torch.where(x > 0.5 * (low + high), upper, lower)
+
+
 class ChunkPolicy(nn.Module):
     """A registered policy variant (see :mod:`synmandex_policy.config`) with its normalizer inside."""
 
@@ -39,11 +58,12 @@ class ChunkPolicy(nn.Module):
         d = config.d_model
         self.token_proj = nn.Linear(self.encoder.out_channels, d)
         self.pos_embed = nn.Sequential(nn.Linear(3, d), nn.GELU(), nn.Linear(d, d))
-        self.state_proj = nn.Linear(config.state_dim, d) if config.use_state else None
+        self.state_proj = (nn.Sequential(nn.Linear(config.state_dim, d), nn.GELU(), nn.Linear(d, d))
+                           if config.use_state else None)
         if config.readout == "queries":
             self.readout = ActionQueryReadout(d, config.horizon, config.readout_layers, config.num_heads)
         else:
-            self.readout = PooledReadout(d, config.horizon, config.pooled_hidden)
+            self.readout = PooledReadout(d, config.horizon, config.pooled_hidden, extra_dim=d if config.use_state else 0)
         self.head = nn.Linear(d, 2 * config.action_dim)
         nn.init.zeros_(self.head.weight)  # start at the mean action with unit normalized scale
         nn.init.zeros_(self.head.bias)
@@ -58,7 +78,7 @@ class ChunkPolicy(nn.Module):
             raise ValueError(f"{POINTS_KEY} must be (B, N, 3), got {tuple(pts.shape)}")
         if seg.shape != pts.shape[:2]:
             raise ValueError(f"{SEGMENT_KEY} must be (B, N) = {tuple(pts.shape[:2])}, got {tuple(seg.shape)}")
-        if self.config.use_state:
+        if self.config.use_state or self.config.loc_param == "state":
             q = batch.get(STATE_KEY)
             if q is None or q.shape[-1] != self.config.state_dim:
                 raise ValueError(f"{STATE_KEY} must be (B, {self.config.state_dim}), got "
@@ -74,15 +94,33 @@ class ChunkPolicy(nn.Module):
         feats = F.one_hot(seg.clamp(0, NUM_SEGMENTS - 1), NUM_SEGMENTS).to(centred.dtype)
         centres, point_feats = self.encoder(centred, feats)
         tokens = self.token_proj(point_feats) + self.pos_embed(self.normalizer.scale_points(centres))
-        if self.state_proj is not None:
-            state = self.normalizer.norm_state(batch[STATE_KEY].float())
-            tokens = torch.cat([tokens, self.state_proj(state).unsqueeze(1)], dim=1)
-        latents = self.readout(tokens)
+        if self.state_proj is None:
+            latents = self.readout(tokens)
+        else:
+            state = self.state_proj(self.normalizer.norm_state(batch[STATE_KEY].float()))
+            if cfg.readout == "queries":  # one more point-side token: queries read it, like the points
+                latents = self.readout(torch.cat([tokens, state.unsqueeze(1)], dim=1))
+            else:  # pooled: beside the max-pooled point feature
+                latents = self.readout(tokens, extra=state)
         raw = self.head(latents).float()
         raw_loc, raw_scale = raw.chunk(2, dim=-1)
         # softplus(0.5413) = 1: unit initial scale; the floor keeps the NLL bounded below
         scale = F.softplus(raw_scale + 0.5413) + cfg.min_scale
+        if cfg.loc_param == "state":
+            return self._state_loc(raw_loc, batch[STATE_KEY].float()), scale
         return self._loc(raw_loc), scale
+
+    def _state_loc(self, raw: torch.Tensor, q: torch.Tensor) -> torch.Tensor:
+        """Normalized location ``norm(q) + raw`` (``q (B, 36)`` rad, broadcast over the chunk). ``loc_in_box``:
+        softly bounded to the joint box widened by ``loc_margin`` of each range: identity (to ~1e-5 of the
+        range) inside the box, saturating outside, so a target at a limit cannot drive the location (and the
+        likelihood) without bound, while the gradient never vanishes inside the box as a sigmoid's does."""
+        loc = self.normalizer.norm_action(q).unsqueeze(1) + raw
+        if not self.config.loc_in_box:
+            return loc
+        low, high = self.normalizer.action_bounds()
+        margin = self.config.loc_margin * (high - low)
+        return soft_clamp(loc, low - margin, high + margin, band=margin / 10.0)
 
     def _loc(self, raw: torch.Tensor) -> torch.Tensor:
         """Normalized location. ``loc_in_box``: a sigmoid onto the joint-limit box, offset so raw 0 gives the

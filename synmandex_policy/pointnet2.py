@@ -90,14 +90,31 @@ def ball_query(xyz: torch.Tensor, centres: torch.Tensor, radius: float, nsample:
     k = min(nsample, xyz.shape[1])
     with torch.no_grad():
         c, x = centres.float(), xyz.float()
-        # |c|^2 + |x|^2 - 2 c.x in one batched matmul (cheaper than cdist + square)
-        d2 = torch.baddbmm(c.square().sum(-1, keepdim=True) + x.square().sum(-1).unsqueeze(1), c, x.transpose(1, 2),
-                           alpha=-2.0)
-        dist, idx = torch.topk(d2, k, dim=-1, largest=False, sorted=True)
-        idx = torch.where(dist <= radius * radius, idx, idx[..., :1].expand_as(idx))
+        c_sq = c.square().sum(-1, keepdim=True)
+        # |x|^2 - 2 c.x as ONE batched matmul of augmented coordinates [-2c, 1] . [x, |x|^2]: no (B, S, N) add or
+        # copy; |c|^2 is constant along a row, so the ranking is that of the squared distance, added back below
+        c_aug = torch.cat([-2.0 * c, torch.ones_like(c_sq)], dim=-1)
+        x_aug = torch.cat([x, x.square().sum(-1, keepdim=True)], dim=-1)
+        d2_shift = torch.bmm(c_aug, x_aug.transpose(1, 2))
+        dist, idx = torch.topk(d2_shift, k, dim=-1, largest=False, sorted=True)
+        idx = torch.where(dist + c_sq <= radius * radius, idx, idx[..., :1].expand_as(idx))
         if k < nsample:
             idx = torch.cat([idx, idx[..., :1].expand(*idx.shape[:-1], nsample - k)], dim=-1)
     return idx
+
+
+class RowLinear(nn.Linear):
+    """``nn.Linear`` without bias on channels-last rows, as ``x @ W^T``: autograd then forms the weight gradient
+    as ``x^T @ grad`` ((in, rows) @ (rows, out)), which measured ~10x faster on the CPU than nn.Linear's
+    ``grad^T @ x`` for 131k rows of 6 channels (same values, same state_dict)."""
+
+    def __init__(self, in_features: int, out_features: int):
+        super().__init__(in_features, out_features, bias=False)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        # a contiguous (in, out) copy: mm's backward lays the weight gradient out like that operand, so it takes
+        # the fast x^T @ grad form (on a transposed view it would compute (grad^T @ x)^T)
+        return torch.matmul(x, self.weight.t().contiguous())
 
 
 @dataclass
@@ -123,7 +140,7 @@ class SetAbstraction(nn.Module):
         width = in_channels + 3
         for out in cfg.mlp:
             # the shared MLP as Linear on channels-last rows (measured faster on CPU than a 1x1 Conv2d)
-            layers += [nn.Linear(width, out, bias=False), nn.BatchNorm1d(out), nn.ReLU(inplace=True)]
+            layers += [RowLinear(width, out), nn.BatchNorm1d(out), nn.ReLU(inplace=True)]
             width = out
         self.mlp = nn.Sequential(*layers)
         self.out_channels = width
@@ -139,7 +156,10 @@ class SetAbstraction(nn.Module):
             local = torch.cat([local, gather_points(features, group_idx)], dim=-1)
         b, s, k, c = local.shape
         out = self.mlp(local.reshape(b * s * k, c)).view(b, s, k, -1)
-        return centres, out.amax(dim=2)
+        # max with indices: its backward scatters into the argmax slots, much cheaper than amax's tie-splitting
+        # (eq + sum + mul over the whole group tensor); the weight gradients are the same, since tied slots
+        # hold identical rows (a repeated neighbour) or sit behind a ReLU at 0
+        return centres, out.max(dim=2).values
 
 
 class PointNet2Encoder(nn.Module):

@@ -5,8 +5,9 @@ tokens in one transformer whose attention mask is one-way: point tokens attend o
 query tokens attend to everything. Queries read the points; the points never read the queries, so
 the point features (and anything computed from them) do not depend on the queries.
 
-:class:`PooledReadout` (the ``pooled`` ablation): max-pool the point tokens to one global feature and
-map it through an MLP to the ``H`` latents (no queries, no attention).
+:class:`PooledReadout` (the ``pooled`` ablation): max-pool the point tokens to one global feature (with the
+joint-state feature concatenated when the policy uses it) and map it through an MLP to the ``H`` latents
+(no queries, no attention).
 """
 from __future__ import annotations
 
@@ -51,15 +52,23 @@ class ActionQueryReadout(nn.Module):
 class PooledReadout(nn.Module):
     """Point tokens ``(B, P, d)`` -> max-pooled ``(B, d)`` -> MLP -> ``(B, H, d)`` latents."""
 
-    def __init__(self, d_model: int, horizon: int, hidden: int = 512):
+    def __init__(self, d_model: int, horizon: int, hidden: int = 512, extra_dim: int = 0):
         super().__init__()
         self.horizon = horizon
         self.d_model = d_model
-        self.mlp = nn.Sequential(nn.LayerNorm(d_model), nn.Linear(d_model, hidden), nn.GELU(),
+        self.extra_dim = extra_dim
+        width = d_model + extra_dim
+        self.mlp = nn.Sequential(nn.LayerNorm(width), nn.Linear(width, hidden), nn.GELU(),
                                  nn.Linear(hidden, hidden), nn.GELU(), nn.Linear(hidden, horizon * d_model))
         self.norm = nn.LayerNorm(d_model)
 
-    def forward(self, tokens: torch.Tensor) -> torch.Tensor:
-        """``tokens (B, P, d)`` -> ``(B, H, d)``."""
+    def forward(self, tokens: torch.Tensor, extra: torch.Tensor | None = None) -> torch.Tensor:
+        """``tokens (B, P, d)`` (and ``extra (B, extra_dim)``, e.g. the joint-state feature, concatenated to the
+        pooled feature) -> ``(B, H, d)``."""
         pooled = tokens.amax(dim=1)
+        if (extra is None) != (self.extra_dim == 0):
+            raise ValueError(f"PooledReadout built with extra_dim={self.extra_dim} got extra="
+                             f"{None if extra is None else tuple(extra.shape)}")
+        if extra is not None:
+            pooled = torch.cat([pooled, extra.to(pooled.dtype)], dim=-1)
         return self.norm(self.mlp(pooled).view(-1, self.horizon, self.d_model))

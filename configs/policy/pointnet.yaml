@@ -8,7 +8,9 @@ state_dim: 36
 num_points: 2048          # points the encoder consumes (the dataset's clouds are resampled to this)
 use_robot_points: true
 readout: queries
-use_state: false          # true: add the 36-D joint state as one extra token (the paper uses points only)
+use_state: true           # proprioception: the 36-D joint state as one more token (paper: "visual geometry and proprioception")
+loc_param: state          # state: TN location = normalized current joints + learned offset; absolute: the head alone
+loc_margin: 0.1           # state + loc_in_box: location softly bounded to the joint box widened by 10 % of each range
 d_model: 128
 levels:                   # set-abstraction levels: FPS centres, ball radius (m), neighbours, shared MLP
   - {npoint: 256, radius: 0.06, nsample: 16, mlp: [32, 32, 64]}

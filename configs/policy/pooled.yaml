@@ -1,4 +1,5 @@
-# Ablation (Tables 5 / 11 "pooled-feature"): max-pooled global point feature + MLP, no action queries.
+# Ablation (Tables 5 / 11 "pooled-feature"): max-pooled global point feature + MLP, no action queries;
+# robot-aware like pointnet (robot points, joint-state feature beside the pooled one, state-relative location).
 defaults:
   - pointnet
   - _self_

@@ -60,8 +60,10 @@ def test_variants_predict_bounded_chunks(name, tiny_policy):
         a = policy.predict_chunk(batch, mode=mode)
         assert a.shape == (2, 16, 36)
         assert bool((a >= -2.0).all() and (a <= 2.0).all())
-    # the zero-initialized head starts at the mean training action
-    torch.testing.assert_close(policy.predict_chunk(batch)[0, 0], policy.normalizer.action_mean, rtol=0, atol=1e-5)
+    # the zero-initialized head starts at the current joint state (state-relative location), or at the mean
+    # training action for the scene-only ablation (absolute location: it must not see the joints)
+    start = batch["observation.state"][0] if policy.config.loc_param == "state" else policy.normalizer.action_mean
+    torch.testing.assert_close(policy.predict_chunk(batch)[0, 0], start, rtol=0, atol=1e-5)
 
 
 def perturb_robot(batch: dict) -> dict:
@@ -117,10 +119,13 @@ def test_bad_inputs_name_the_key(tiny_policy):
         policy({**batch, "observation.pointcloud_segment": batch["observation.pointcloud_segment"][:, :5]})
     with pytest.raises(ValueError, match="observation.pointcloud"):
         policy({"observation.state": batch["observation.state"]})
-    state_policy = ChunkPolicy(make_config("pointnet", use_state=True, **tiny_policy), toy_stats()).eval()
-    with pytest.raises(ValueError, match="observation.state"):
-        state_policy({k: v for k, v in batch.items() if k != "observation.state"})
-    assert state_policy.predict_chunk(batch).shape == (2, 16, 36)
+    for kw in (dict(use_state=True, loc_param="absolute"), dict(use_state=False, loc_param="state")):
+        state_policy = ChunkPolicy(make_config("pointnet", **kw, **tiny_policy), toy_stats()).eval()
+        with pytest.raises(ValueError, match="observation.state"):
+            state_policy({k: v for k, v in batch.items() if k != "observation.state"})
+        assert state_policy.predict_chunk(batch).shape == (2, 16, 36)
+    blind = ChunkPolicy(make_config("scene_only", **tiny_policy), toy_stats()).eval()
+    assert blind.predict_chunk({k: v for k, v in batch.items() if k != "observation.state"}).shape == (2, 16, 36)
 
 
 def test_loss_masks_padding_and_backprops(tiny_policy):
@@ -164,11 +169,92 @@ def test_fixed_joints_are_predicted_at_their_value_and_not_modelled(tiny_policy)
 
 def test_location_stays_inside_the_limits(tiny_policy):
     torch.manual_seed(0)
-    policy = ChunkPolicy(make_config("pointnet", **tiny_policy), toy_stats()).eval()
+    policy = ChunkPolicy(make_config("pointnet", loc_param="absolute", **tiny_policy), toy_stats()).eval()
     torch.nn.init.normal_(policy.head.weight, std=50.0)  # drive the raw outputs far out
     loc, _ = policy(toy_batch())
     low, high = policy.normalizer.action_bounds()
     assert bool((loc >= low).all() and (loc <= high).all())
-    free = ChunkPolicy(make_config("pointnet", loc_in_box=False, **tiny_policy), toy_stats()).eval()
+    free = ChunkPolicy(make_config("pointnet", loc_param="absolute", loc_in_box=False, **tiny_policy),
+                       toy_stats()).eval()
     free.load_state_dict(policy.state_dict())
     assert not bool(((free(toy_batch())[0] >= low) & (free(toy_batch())[0] <= high)).all())
+
+
+def _with_head(policy: ChunkPolicy, raw_loc: float | None) -> ChunkPolicy:
+    """Head weights zeroed and its location bias set to ``raw_loc`` (None: random weights, std 0.5)."""
+    with torch.no_grad():
+        if raw_loc is None:
+            torch.nn.init.normal_(policy.head.weight, std=0.5)
+        else:
+            policy.head.weight.zero_()
+            policy.head.bias[: policy.config.action_dim] = raw_loc
+    return policy
+
+
+@pytest.mark.parametrize("name", ["pointnet", "pooled"])
+def test_state_relative_location_holds_the_current_pose(name, tiny_policy):
+    """Zero head output -> the predicted chunk is the current joint state for every step (active joints),
+    clamped to the limits; fixed joints stay at their training value. Fails if the location were absolute
+    (it would give the mean action) or the state were normalized with the state's instead of the action's map."""
+    rng = np.random.default_rng(0)
+    actions = rng.normal(size=(50, 36)) * 0.3
+    actions[:, :6] = 0.25  # fixed joints
+    states = rng.normal(size=(50, 36)) * 0.5 + 0.4  # other mean / std than the actions
+    stats = compute_stats(states, actions, rng.uniform(-0.5, 0.5, size=(5, 128, 3)), np.tile([-2.0, 2.0], (36, 1)))
+    policy = _with_head(ChunkPolicy(make_config(name, **tiny_policy), stats), 0.0).eval()
+    batch = toy_batch()
+    batch["observation.state"][0, 10] = 3.0  # outside the limits: the chunk is clamped onto them
+    batch["observation.state"][1, 11] = -2.5
+    for mode in ("mode", "mean"):
+        a = policy.predict_chunk(batch, mode=mode)
+        expect = batch["observation.state"].clamp(-2.0, 2.0).unsqueeze(1).expand_as(a).clone()
+        expect[..., :6] = 0.25
+        tol = 1e-4 if mode == "mode" else 0.35  # the TN mean is pulled inward by the unit initial scale
+        torch.testing.assert_close(a, expect, rtol=0, atol=tol)
+    # a head offset of +0.1 normalized units moves every active joint by 0.1 action std, all steps alike
+    shifted = _with_head(ChunkPolicy(make_config(name, **tiny_policy), stats), 0.1).eval().predict_chunk(batch)
+    base = policy.predict_chunk(batch)
+    inner = (base.abs() < 1.9) & policy.normalizer.action_active
+    torch.testing.assert_close((shifted - base)[inner], (0.1 * policy.normalizer.action_std).expand_as(base)[inner],
+                               rtol=0, atol=1e-4)
+
+
+def test_state_relative_location_is_softly_bounded(tiny_policy):
+    torch.manual_seed(0)
+    policy = _with_head(ChunkPolicy(make_config("pointnet", **tiny_policy), toy_stats()), 1e3).eval()
+    low, high = policy.normalizer.action_bounds()
+    margin = policy.config.loc_margin * (high - low)
+    loc, _ = policy(toy_batch())
+    assert bool((loc <= high + margin + 1e-5).all()) and bool((loc > high).all())
+    # identity inside the box, positive slope everywhere
+    from synmandex_policy.model import soft_clamp
+
+    x = torch.linspace(-3.0, 3.0, 601, requires_grad=True)
+    y = soft_clamp(x, torch.tensor(-2.2), torch.tensor(2.2), band=torch.tensor(0.02))  # margin / 10, as in the policy
+    inside = x.abs() <= 2.0
+    torch.testing.assert_close(y[inside], x[inside], rtol=0, atol=1e-5)
+    assert float(y.max()) <= 2.2 + 1e-6 and float(y.min()) >= -2.2 - 1e-6
+    (grad,) = torch.autograd.grad(y.sum(), x)
+    assert bool((grad > 0).all())
+
+
+@pytest.mark.parametrize("name,reads_state", [("pointnet", True), ("pooled", True), ("scene_only", False)])
+def test_only_robot_aware_variants_read_the_joint_state(name, reads_state, tiny_policy):
+    torch.manual_seed(0)
+    policy = _with_head(ChunkPolicy(make_config(name, **tiny_policy), toy_stats()), None).eval()
+    batch = toy_batch()
+    moved = {**batch, "observation.state": batch["observation.state"] + 0.3}
+    with torch.no_grad():
+        delta = (policy(batch)[0] - policy(moved)[0]).abs().max()
+    assert (float(delta) > 1e-4) == reads_state
+
+
+def test_scene_only_refuses_robot_awareness_and_old_configs_stay_absolute(tiny_policy):
+    for kw in (dict(use_state=True), dict(loc_param="state"), dict(use_robot_points=True)):
+        with pytest.raises(PolicyConfigError, match="scene_only must not see the robot"):
+            make_config("scene_only", **kw, **tiny_policy)
+    with pytest.raises(PolicyConfigError, match="loc_param"):
+        make_config("pointnet", loc_param="delta")
+    old = make_config("pointnet", **tiny_policy).to_dict()
+    del old["loc_param"]  # a checkpoint written before the option: its head predicted absolute locations
+    assert config_from_dict(old).loc_param == "absolute"
