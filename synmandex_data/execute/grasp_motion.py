@@ -12,8 +12,9 @@ object points are world-frame (m).
    under the IK margins and, with ``phases.approach_hand_clearance``, the moving hands kept that far
    from the object points (the model's object check covers arm links only; hands that brush the
    object on the way in knock it over);
-5. the inward move follows the back-off path reversed, then close / squeeze / lift / hold
-   (:func:`.phases.build_plan`).
+5. a joint-linear inward move to the grasp at the configured speed, then close / squeeze / lift / hold
+   (:func:`.phases.build_plan`). (Following the reversed straight back-off path instead was measured
+   by the task trials to change single lifts either way, e.g. apple_005 14.7 -> -0.7 cm, with no gain.)
 """
 from __future__ import annotations
 
@@ -66,10 +67,9 @@ class GraspMotionPlanner:
             if approach is None:
                 failure = (FailureReason.arm_collision, "approach_plan")
                 continue
-            inward = np.concatenate([back.path[::-1][1:], pre[None]])  # back-off path reversed, ends at the grasp
             plan = build_plan(home=self.home, approach_path=approach, pregrasp=back.q, grasp=q_grasp, lift=up.q,
                               sides=sides, open_hands=self.open_hands, limits=self.limits, cfg=self.phase_cfg,
-                              pregrasp_path=inward, pregrasp_steps=self.phase_cfg.pregrasp_steps_for(offset))
+                              pregrasp_steps=self.phase_cfg.pregrasp_steps_for(offset))
             plan.waypoints["pregrasp_offset"] = np.array([offset])
             return plan, None, "plan"
         return None, failure[0], failure[1]
