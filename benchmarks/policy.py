@@ -1,7 +1,14 @@
-"""Policy speed: FPS back ends, inference latency per 16-step chunk, training samples/s.
+"""Policy speed: FPS back ends, inference latency per 16-step chunk, training samples/s; and a learnability check.
 
     python benchmarks/policy.py [--policy pointnet] [--points 2048] [--device cpu|cuda] [--threads N]
                                 [--train-batch 32] [--train-steps 5] [--reps 20]
+    python benchmarks/policy.py --overfit DATASET [--policy pointnet] [--frames 128] [--steps 400]
+                                [--train-batch 32] [--lr 1e-3] [--set key=value ...]
+
+``--overfit``: trains on ``--frames`` frames of a dataset (evenly spaced) and prints the teacher-forced L2
+(36-D norm, rad, per chunk step, TN mode) on exactly those frames every 50 steps, next to two baselines:
+holding the current joint state and the mean training action. A learnable parameterization drives it
+far below both.
 
 Inputs are synthetic clouds with the dataset's segment shares (object 50 %, robot 40 %, table 10 %),
 so no dataset is needed; the model is the registered config (``configs/policy/<name>.yaml`` defaults).
@@ -73,6 +80,45 @@ def bench_fps(n: int, npoint: int, device: str, reps: int) -> None:
             print(f"  FPS {n}->{npoint} batch {b:3d} {backend:9s}: {wall:8.2f} ms wall, {cpu:8.2f} ms CPU")
 
 
+def overfit(args) -> int:
+    """Fit ``args.frames`` dataset frames; print teacher-forced L2 (rad) every 50 steps."""
+    from synmandex_policy.data import InMemoryChunks, collate, open_dataset
+    from synmandex_policy.trainer import TrainConfig, build_policy
+
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    overrides = {k: eval(v, {}) if v[:1] in "0123456789-[{(" or v in ("True", "False") else v  # noqa: S307
+                 for k, v in (kv.split("=", 1) for kv in args.set)}
+    ds, info = open_dataset(args.overfit, 16)
+    policy = build_policy(make_config(args.policy, **overrides), ds, info, TrainConfig(args.overfit, "unused"))
+    mem = InMemoryChunks(ds, policy.config.horizon)
+    idx = np.linspace(0, len(mem) - 1, min(args.frames, len(mem))).astype(int)
+    full = collate([mem[int(j)] for j in idx])
+    valid = ~full["action_is_pad"]
+
+    def l2(pred: torch.Tensor) -> float:
+        return float(torch.linalg.norm(pred - full["action"], dim=-1)[valid].mean())
+
+    hold = full["observation.state"].unsqueeze(1).expand_as(full["action"])
+    print(f"overfit {args.policy} {overrides} on {len(idx)} frames of {args.overfit}: lr {args.lr}, batch "
+          f"{args.train_batch}; baselines: hold state {l2(hold):.3f} rad, mean action "
+          f"{l2(policy.normalizer.action_mean.expand_as(full['action'])):.3f} rad", flush=True)
+    opt = torch.optim.AdamW(policy.parameters(), lr=args.lr, weight_decay=1e-4)
+    t0 = time.perf_counter()
+    for step in range(1, args.steps + 1):
+        policy.train()
+        loss, _ = policy.loss(collate([mem[int(j)] for j in rng.choice(idx, args.train_batch)]))
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.parameters(), 1.0)
+        opt.step()
+        if step % 50 == 0 or step == args.steps:
+            policy.eval()
+            print(f"  step {step:4d}: loss {float(loss.detach()):9.1f}, teacher-forced L2 {l2(policy.predict_chunk(full)):.3f}"
+                  f" rad ({time.perf_counter() - t0:.0f} s)", flush=True)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--policy", default="pointnet")
@@ -82,8 +128,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--train-batch", type=int, default=32)
     p.add_argument("--train-steps", type=int, default=5)
     p.add_argument("--reps", type=int, default=20)
+    p.add_argument("--overfit", metavar="DATASET", help="learnability check on a dataset folder instead of timings")
+    p.add_argument("--frames", type=int, default=128)
+    p.add_argument("--steps", type=int, default=400)
+    p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="policy config overrides")
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
+    if args.overfit:
+        return overfit(args)
     dev = args.device
     name = torch.cuda.get_device_name() if dev == "cuda" else f"CPU, {torch.get_num_threads()} thread(s)"
     cfg = make_config(args.policy, num_points=args.points)

@@ -17,8 +17,10 @@ class LossLog:
     def add_step(self, loss: float) -> None:
         self.steps.append(float(loss))
 
-    def add_epoch(self, epoch: int, loss: float, step: int) -> None:
-        self.history.append({"epoch": int(epoch), "loss": float(loss), "step": int(step)})
+    def add_epoch(self, epoch: int, loss: float, step: int, **figures: float) -> None:
+        """One epoch's mean loss at optimizer step ``step``, with any other epoch-mean figures (e.g. ``l2_rad``)."""
+        self.history.append({"epoch": int(epoch), "loss": float(loss), "step": int(step),
+                             **{k: float(v) for k, v in figures.items()}})
 
     def plot(self, path: str | Path, title: str = "") -> Path:
         """Step losses (light), their running mean and the epoch means against optimizer steps."""

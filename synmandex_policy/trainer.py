@@ -214,7 +214,7 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
         elif isinstance(sampler, RandomSampler):
             sampler.generator.manual_seed(cfg.seed + epoch)  # resumable shuffling: epoch e has its own order
         policy.train()
-        epoch_sum, epoch_n = 0.0, 0
+        epoch_sum, epoch_n, epoch_l2 = 0.0, 0, 0.0
         t0 = time.perf_counter()
         for batch in logger.progress(loader, desc=f"epoch {epoch + 1}/{cfg.epochs}", enabled=cfg.progress):
             batch = _to_device(batch, device)
@@ -238,6 +238,7 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
             samples += n * d.world
             epoch_sum += float(loss.detach()) * n
             epoch_n += n
+            epoch_l2 += figures["l2_rad"] * n
             losses.add_step(float(loss.detach()))
             logger.log({"loss": float(loss.detach()), "grad_norm": float(grad_norm), **figures}, step)
             if cfg.max_steps is not None and step >= cfg.max_steps:
@@ -245,7 +246,12 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
                 break
         t_train += time.perf_counter() - t0
         epoch += 1
-        losses.add_epoch(epoch, epoch_sum / max(epoch_n, 1), step)
+        # l2_rad: mean L2 (rad) between the TN mode and the demo chunk on the training batches (train mode)
+        losses.add_epoch(epoch, epoch_sum / max(epoch_n, 1), step, l2_rad=epoch_l2 / max(epoch_n, 1))
+        if d.main and not cfg.progress:
+            h = losses.history[-1]
+            print(f"[train] epoch {epoch}/{cfg.epochs}: step {step}, loss {h['loss']:.2f}, train L2 {h['l2_rad']:.3f} "
+                  f"rad, {epoch_n / max(time.perf_counter() - t0, 1e-9):.1f} samples/s", flush=True)
         if d.main and (epoch % cfg.checkpoint_every == 0 or epoch >= cfg.epochs or stop):
             trainer_state = {"epoch": epoch, "step": step, "history": losses.history, "step_losses": losses.steps,
                              "torch_rng": torch.get_rng_state(), "world_size": d.world}
