@@ -4,11 +4,11 @@ Each (task, mode): one env (``physx_cpu``, ``render_backend="cpu"``), reset, a f
 ``--runs`` timed runs of ``--steps`` hold steps (``pd_joint_pos`` target = the rest pose); prints the
 median steps/s over the runs (and min-max). Env construction (shader compile, CoACD on a cold cache)
 is not timed. The robot holds still, so this measures simulation + observation cost, not contacts.
-Tasks: Lift, Handover, PickPlace (target zone; bin drop with 3 clutter objects), InGrasp; the rendered
+Tasks: Lift, Handover, PickPlace (target zone; offhand support; bin drop with 3 clutter objects), InGrasp; the rendered
 mode runs for Lift only unless ``--rendered-all``.
 
     python benchmarks/env_throughput.py [--object-id mug_000] [--steps 100] [--runs 3] [--num-points 1024]
-                                        [--tasks lift,handover,pick_zone,pick_bin,ingrasp] [--rendered-all]
+                                        [--tasks lift,handover,pick_zone,pick_offhand,pick_bin,ingrasp] [--rendered-all]
 """
 from __future__ import annotations
 
@@ -24,6 +24,7 @@ TASKS = {
     "lift": ("SynManDex-Lift-v0", {}),
     "handover": ("SynManDex-Handover-v0", {}),
     "pick_zone": ("SynManDex-PickPlace-v0", {"protocol": "target_zone"}),
+    "pick_offhand": ("SynManDex-PickPlace-v0", {"protocol": "offhand_support"}),
     "pick_bin": ("SynManDex-PickPlace-v0", {"protocol": "bin_drop", "num_clutter": 3}),
     "ingrasp": ("SynManDex-InGrasp-v0", {}),
 }
