@@ -78,6 +78,20 @@ def rotation_angle(q0: np.ndarray, q1: np.ndarray) -> float:
     return float(2 * np.arccos(min(1.0, d)))
 
 
+def first_disturbance(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig,
+                      reference: np.ndarray | None = None) -> dict | None:
+    """The first step before the close whose object pose is past a disturbance threshold (see
+    :func:`classify`): ``{"step", "phase" (name), "translation" m, "rotation" rad}``, or None."""
+    before_close = np.nonzero(phase < Phase.CLOSE)[0]
+    for t in before_close:
+        pose = track[t + 1]
+        ref = track[0] if reference is None else reference[min(t + 1, len(reference) - 1)]
+        d, a = float(np.linalg.norm(pose[:3] - ref[:3])), rotation_angle(ref[3:], pose[3:])
+        if d > cfg.disturb_translation or a > cfg.disturb_rotation:
+            return {"step": int(t), "phase": Phase(int(phase[t])).name.lower(), "translation": d, "rotation": a}
+    return None
+
+
 def classify(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig,
              reference: np.ndarray | None = None) -> tuple[FailureReason | None, float]:
     """(failure or None, max lift m) of an object track (T+1, 7) under a plan's per-step phases (T,).
@@ -87,13 +101,8 @@ def classify(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig,
     that settles or rolls on the table by itself); the disturbance before the close is then measured
     from ``reference[t + 1]`` (its last row past its end) instead of from the start pose."""
     start = track[0]
-    before_close = np.nonzero(phase < Phase.CLOSE)[0]
-    for t in before_close:
-        pose = track[t + 1]
-        ref = start if reference is None else reference[min(t + 1, len(reference) - 1)]
-        if (np.linalg.norm(pose[:3] - ref[:3]) > cfg.disturb_translation
-                or rotation_angle(ref[3:], pose[3:]) > cfg.disturb_rotation):
-            return FailureReason.disturbed_before_grasp, 0.0
+    if first_disturbance(track, phase, cfg, reference) is not None:
+        return FailureReason.disturbed_before_grasp, 0.0
     lift_steps = np.nonzero(phase >= Phase.LIFT)[0]
     rise = track[lift_steps + 1, 2] - start[2]
     max_lift = float(rise.max()) if len(rise) else 0.0

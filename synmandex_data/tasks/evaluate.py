@@ -226,6 +226,8 @@ class _Runner:
                "lift_height": float(lift.max_lift), "keyframe_valid": bool(lift.valid),
                "keyframe_failure": lift.failure, "stage": lift.stage, "success": False,
                "failure": lift.failure or ""}
+        if lift.timings.get("disturbance"):
+            row["disturbance"] = lift.timings["disturbance"]
         if not lift.valid:
             return row
         env = self.trials.envs.get(p.env_id, p.env_kwargs).unwrapped

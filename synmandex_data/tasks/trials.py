@@ -27,7 +27,7 @@ import torch
 from synmandex_data.dataset.schema import Phase
 from synmandex_data.execute.keyframes import Keyframe, make_keyframe
 from synmandex_data.execute.phases import ArmHandPlan, PhaseConfig, build_plan, hand_slices
-from synmandex_data.execute.rollout import AdmissionConfig, classify
+from synmandex_data.execute.rollout import AdmissionConfig, classify, first_disturbance
 from synmandex_data.execute.stage import ExecuteConfig, world_points
 from synmandex_data.records import RefinedGrasp
 
@@ -271,10 +271,13 @@ class ObjectTrials:
         if failure is not None and failure.value == "disturbed_before_grasp":
             # an object that rolls or settles by itself (measured: ball_006 1.3 cm / 11 deg in 60 steps with
             # the robot still) is not disturbed by the approach: measure from its own robot-free track
-            failure, max_lift = classify(np.array(track), plan.phase, self.admission,
-                                         self._still_track(env, kf, plan, seed))
+            still = self._still_track(env, kf, plan, seed)
+            failure, max_lift = classify(np.array(track), plan.phase, self.admission, still)
         if failure is not None:
-            return LiftOutcome(kf, False, failure.value, "lift_rollout", max_lift, plan=plan, frames=frames)
+            out = LiftOutcome(kf, False, failure.value, "lift_rollout", max_lift, plan=plan, frames=frames)
+            if failure.value == "disturbed_before_grasp":  # where and how far (reference = robot-free track)
+                out.timings["disturbance"] = first_disturbance(np.array(track), plan.phase, self.admission, still)
+            return out
         if protocol.bimanual and not (bool(_to_float(info["left_touching"])) and bool(_to_float(info["right_touching"]))):
             return LiftOutcome(kf, False, "single_hand", "two_hand_possession", max_lift, plan=plan, frames=frames)
         state = Possession(qpos=qpos_end, object_pose=track[-1],

@@ -40,3 +40,11 @@ def test_disturbance_is_measured_from_the_robot_free_reference_track():
     other = still.copy()
     other[1:, 0] = -0.01  # it rolls the other way by itself: the approach moved it 3 cm
     assert classify(moving, PHASES, AdmissionConfig(), reference=other)[0] == FailureReason.disturbed_before_grasp
+
+
+def test_first_disturbance_names_the_step_phase_and_size():
+    from synmandex_data.execute.rollout import first_disturbance
+
+    assert first_disturbance(_track(np.linspace(0, 0.14, 15)), PHASES, AdmissionConfig()) is None
+    d = first_disturbance(_track(np.linspace(0, 0.14, 15), pre_shift=0.02), PHASES, AdmissionConfig())
+    assert d["step"] == 0 and d["phase"] == "approach" and abs(d["translation"] - 0.02) < 1e-9 and d["rotation"] == 0.0
