@@ -1,14 +1,22 @@
 """Retargeting side by side: GeoRT g_psi (+ Eq. 3) vs plain per-frame position retargeting.
 
-    python benchmarks/retarget_compare.py                       # XHand right (+ Shadow right if present)
-    python benchmarks/retarget_compare.py --specs xhand_right --frames 200 --steps 300
+    python benchmarks/retarget_compare.py                       # held-out fingertip table, XHand right
+    python benchmarks/retarget_compare.py --real-frames none    # g_psi trained on synthesized hands only
+    python benchmarks/retarget_compare.py --legacy              # + the v1 tables (all frames, 21 keypoints)
 
-Trains (or loads from the cache) g_psi for each hand spec on the real human motion
-(``../shared/data/human_hand_keypoints_mediapipe_right.npy`` when present, mirrored for left hands)
-plus synthesized motion, then scores each method on the real motion and on smooth synthesized
-motion: keypoint residual after the best similarity (mm), pinch preservation (fraction of human
-pinch events, thumb-finger tips < tau_H, kept by the robot, tips < tau_R), self-collision rate,
-time per frame (ms) and joint jitter (rad/frame). Prints one table per (hand, motion).
+Held-out table (default): g_psi is trained (or loaded from the cache) on synthesized human hands
+(:mod:`synmandex_data.retarget.synmotion`) plus the *training* frames of the real human motion
+(``../shared/data/human_hand_keypoints_mediapipe_right.npy``, split by
+:func:`synmandex_data.retarget.tipmetric.heldout_split`; ``--real-frames none`` uses none of them),
+and every method is scored on the held-out frames only, with both metrics: the wrist-fixed fingertip
+metric as dex-retargeting measures it (human tips in the MCP wrist frame, rotated into the root frame
+by R = [[0,1,0],[1,0,0],[0,0,-1]] and scaled x1.2, wrist fixed: mean / max mm over tips and frames,
+frames whose worst tip exceeds 70 mm, self-colliding frames (> 5 mm sphere penetration), batched
+frames/s) and the 21-keypoint residual after the best per-frame similarity (mm).
+
+``--legacy`` also prints the first version's tables: residual after the best similarity over all
+frames, pinch preservation, self-collision, time per frame and jitter, on the real and on smooth
+synthesized motion (note: g_psi has seen the training frames among those).
 
 With ``--objects bottle_000 mug_000 ...`` it also retargets the taxonomy pre-grasp corpus of those
 library objects to XHand seeds (left + right) and prints, per object, the time per hand and the
@@ -26,23 +34,30 @@ import torch
 
 from synmandex_data.retarget.compare import compare_methods, format_table, synthesize_human_sequence
 from synmandex_data.retarget.geort import GeoRTConfig, find_real_motion, load_motion, load_or_train
-from synmandex_envs.robots.spec import builtin_spec_names, load_builtin
+from synmandex_data.retarget.heldout import format_rows, heldout_rows
+from synmandex_data.retarget.tipmetric import heldout_split
+from synmandex_envs.robots.spec import load_builtin
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--specs", nargs="*", default=None, help="built-in hand specs (default xhand_right [+ shadow_right])")
-    ap.add_argument("--frames", type=int, default=0, help="use only the first N real frames (0: all)")
-    ap.add_argument("--synthetic-frames", type=int, default=300)
+    ap.add_argument("--specs", nargs="*", default=None, help="built-in hand specs (default xhand_right)")
+    ap.add_argument("--real-frames", default="train", choices=["train", "none"],
+                    help="real frames g_psi trains on (the held-out frames never)")
     ap.add_argument("--steps", type=int, default=None, help="g_psi training steps (default: GeoRTConfig)")
+    ap.add_argument("--no-position", action="store_true", help="skip the (slow, sequential) position baseline")
+    ap.add_argument("--legacy", action="store_true", help="also the v1 tables (all frames, 21 keypoints)")
+    ap.add_argument("--frames", type=int, default=0, help="legacy tables: only the first N real frames (0: all)")
+    ap.add_argument("--synthetic-frames", type=int, default=300)
     ap.add_argument("--cache-dir", default=None)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--objects", nargs="*", default=[], help="library object ids: retarget their corpus to seeds")
     ap.add_argument("--skip-motion", action="store_true", help="only the --objects seed check")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
-    names = args.specs or ["xhand_right"] + (["shadow_right"] if "shadow_right" in builtin_spec_names() else [])
-    cfg = GeoRTConfig() if args.steps is None else GeoRTConfig(steps=args.steps)
+    names = args.specs or ["xhand_right"]
+    over = {"real_frames": args.real_frames} | ({} if args.steps is None else {"steps": args.steps})
+    cfg = GeoRTConfig(**over)
     path = find_real_motion()
     for name in [] if args.skip_motion else names:
         spec = load_builtin(name)
@@ -53,21 +68,35 @@ def main() -> None:
         last = model.history[-1] if model.history else {}
         print(f"\n== {name}: g_psi ready in {time.perf_counter() - t0:.1f} s "
               f"(trained {last.get('step', -1) + 1} steps in {last.get('seconds', float('nan')):.1f} s; final losses "
-              + ", ".join(f"{k}={last[k]:.4g}" for k in ('dir', 'cov', 'flat', 'pinch', 'self') if k in last) + ")")
-        print(f"   tau_H={cfg.tau_h} m, tau_R={cfg.tau_r} m; config {dataclasses.asdict(cfg)}")
-        motions = []
-        if real is not None:
-            motions.append(("real human motion", real[: args.frames] if args.frames else real))
+              + ", ".join(f"{k}={last[k]:.4g}" for k in ('tip', 'dir', 'cov', 'flat', 'pinch', 'self') if k in last)
+              + ")")
+        print(f"   config {dataclasses.asdict(cfg)}")
+        if real is None:
+            print("   (real human motion not found: no held-out table)")
         else:
-            print("   (real human motion not found: synthesized only)")
-        if args.synthetic_frames:
-            motions.append(("synthesized human motion",
-                            synthesize_human_sequence(args.synthetic_frames, side, seed=1).numpy()))
-        for label, motion in motions:
-            rows = compare_methods(np.asarray(motion), model)
-            print(format_table(rows, f"-- {name} on {label} ({len(motion)} frames)"))
+            train, held = heldout_split(len(real))
+            rows = heldout_rows(real[held], model, include_position=not args.no_position)
+            print(format_rows(rows, f"-- {name}: {len(held)} held-out real frames (g_psi trained on synthesized hands"
+                              + (f" + {len(train)} other real frames)" if args.real_frames == "train" else " only)")
+                              + f"; fingertip metric: R={model.tipmap.rot.int().tolist()}, x{model.tipmap.scale}, "
+                              "wrist fixed; tip mm over tips x frames; >lim: frames with a tip > 70 mm"))
+        if args.legacy:
+            legacy_tables(name, model, real, args)
     if args.objects:
         seed_check(args.objects, cfg, args.cache_dir)
+
+
+def legacy_tables(name: str, model, real: np.ndarray | None, args) -> None:
+    """The first version's tables (all frames; 21-keypoint similarity residual, pinch, jitter)."""
+    motions = []
+    if real is not None:
+        motions.append(("real human motion", real[: args.frames] if args.frames else real))
+    if args.synthetic_frames:
+        motions.append(("synthesized human motion",
+                        synthesize_human_sequence(args.synthetic_frames, model.side, seed=1).numpy()))
+    for label, motion in motions:
+        rows = compare_methods(np.asarray(motion), model)
+        print(format_table(rows, f"-- {name} on {label} ({len(motion)} frames)"))
 
 
 def seed_check(object_ids: list[str], cfg: GeoRTConfig, cache_dir: str | None) -> None:

@@ -26,6 +26,10 @@ geort:                       # GeoRTConfig (synmandex_data/retarget/geort.py)
   batch_size: 128
   lr: 0.002
   delta_std: 0.05            # finite-difference nudge, palm lengths
+  input_frame: mcp           # mcp: fingertip targets, wrist-fixed convention (retarget/tipmetric.py); palm: v1 canonical
+  tip_scale: 1.2             # human hand -> robot size factor of the mcp convention
+  real_frames: train         # real motion frames that train: train (held-out frames left out) | all | none
+  w_tip: 200.0               # fingertip term (palm lengths^2)
   w_dir: 1.0
   w_cov: 20.0
   w_flat: 100.0

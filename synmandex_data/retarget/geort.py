@@ -1,11 +1,20 @@
 """GeoRT-style learned retargeting g_psi: human keypoints -> robot joints (paper Eq. 2, App. B.2 Eq. 15-18).
 
-The mapping is one small MLP per finger (GeoRT's design), from that human fingertip in canonical
-palm coordinates (wrist-relative, rotated into the palm landmark frame and divided by the palm
-length, see :mod:`.frames`) to the joints of the matching robot finger (the actuated joints on the
-chain from the robot's root to that fingertip keypoint, found from the spec). Its output is squashed into the joint limits, ``q = lo + (hi - lo) sigmoid(h)``,
-so every prediction is executable. It is trained with no paired data, only with the five geometric
-losses of the paper, evaluated through the robot's differentiable forward kinematics:
+The mapping is one small MLP per finger (GeoRT's design), from that human fingertip to the joints
+of the matching robot finger. The fingertip is read in one of two input spaces (``input_frame``):
+
+- ``"mcp"`` (default): the wrist-fixed fingertip convention of :mod:`.tipmetric` (the one
+  dex-retargeting and a new user measure with): the human hand in its MCP wrist frame, rotated into
+  the robot root frame, scaled by ``tip_scale`` and put on the robot wrist, i.e. the fingertip
+  *target* in the robot root frame, divided by the robot palm length;
+- ``"palm"``: canonical palm coordinates (wrist-relative, rotated into the palm landmark frame and
+  divided by the human palm length, see :mod:`.frames`), the first version's input.
+
+Robot keypoints in the losses are put in the same space. Each finger's joints are the actuated joints on the
+chain from the robot's root to that fingertip keypoint, found from the spec. The output is squashed into the joint limits, ``q = lo + (hi - lo) sigmoid(h)``,
+so every prediction is executable. It is trained with no paired data, only with geometric losses
+evaluated through the robot's differentiable forward kinematics: the five of the paper and a
+fingertip term:
 
 - direction (Eq. 15): nudging one human fingertip by ``delta`` must move the robot fingertip the same
   way: ``1 - cos(dx^R, delta)`` with ``dx^R = x^R(g(X + delta)) - x^R(g(X))``;
@@ -14,15 +23,19 @@ losses of the paper, evaluated through the robot's differentiable forward kinema
 - flatness (Eq. 17): second finite difference ``x^R(g(X+delta)) - 2 x^R(g(X)) + x^R(g(X-delta))``;
 - pinch (Eq. 18): when a human thumb tip is within ``tau_H`` (m) of a fingertip, the robot pair is
   pulled within ``tau_R`` (m);
-- self-collision: squared sphere penetration between non-adjacent links (:mod:`.selfcollision`).
+- self-collision: squared sphere penetration between non-adjacent links (:mod:`.selfcollision`);
+- fingertip (``w_tip``): squared distance between the robot fingertip and the human fingertip in the
+  input space (with ``input_frame="mcp"`` that is the fingertip target of :mod:`.tipmetric`).
 
-Robot keypoints in the direction/coverage/flatness terms are in the robot's canonical palm
-coordinates too, so the loss weights do not depend on the hand's size; pinch thresholds are metres.
+Input-space units are palm lengths, so the loss weights do not depend on the hand's size; pinch
+thresholds are metres (human hand before ``tip_scale``).
 
-Training data: real human motion (e.g. ``../shared/data/human_hand_keypoints_mediapipe_right.npy``)
-plus synthesized motion from the human hand model (joint angles sampled over its ranges: uniformly,
-and along a flexion synergy so that fists and pinches are represented). Everything takes the robot
-:class:`HandSpec`; nothing is specific to the XHand.
+Training data: synthesized human hands (:mod:`.synmotion`: human-like coupled joints, the grasp
+taxonomy's synergies, uniform samples, varied hand shapes) plus, optionally, real human motion
+(e.g. ``../shared/data/human_hand_keypoints_mediapipe_right.npy``), of which only the training
+frames of :func:`.tipmetric.heldout_split` are used by default (``real_frames="train"``), so the
+held-out frames stay unseen for scoring. Everything takes the robot :class:`HandSpec`; nothing is
+specific to the XHand.
 """
 from __future__ import annotations
 
@@ -45,8 +58,12 @@ from synmandex_envs.robots.spec import HandSpec
 
 from .frames import FINGERTIPS, PINCH_PAIRS, RobotPalmFrame, to_canonical
 from .selfcollision import SelfCollisionModel
+from .synmotion import SynthConfig, synthesize_training_hands
+from .tipmetric import TipTargetMap, heldout_split
 
-CHECKPOINT_VERSION = 1
+CHECKPOINT_VERSION = 2
+INPUT_FRAMES = ("mcp", "palm")
+REAL_FRAMES = ("train", "all", "none")
 REAL_MOTION_ENV = "SYNMANDEX_HUMAN_MOTION"
 REAL_MOTION_NAME = "human_hand_keypoints_mediapipe_right.npy"
 
@@ -66,7 +83,10 @@ class GeoRTConfig:
     ``tau_h`` / ``tau_r``: pinch thresholds of Eq. 18 [m]. ``self_margin``: sphere inflation [m];
     ``self_batch``: how many of each batch the self-collision term sees (its cost grows with the
     square of the sphere count: ~80k sphere pairs per hand for the Shadow hand).
-    ``real_fraction``: share of each batch drawn from real motion when it is given.
+    ``real_fraction``: share of each batch drawn from real motion when it is given; ``real_frames``:
+    which real frames train (``"train"``: the training part of :func:`.tipmetric.heldout_split`,
+    ``"all"``, ``"none"``). ``input_frame`` / ``tip_scale``: the input space (module docstring);
+    ``w_tip``: weight of the fingertip term; ``synth``: :class:`.synmotion.SynthConfig` fields.
     ``num_threads``: torch intra-op threads during :meth:`GeoRTRetargeter.fit` (0: leave as is). The
     many small FK ops run several times faster on one thread than on a shared multi-core CPU.
     """
@@ -78,6 +98,9 @@ class GeoRTConfig:
     lr: float = 2e-3
     delta_std: float = 0.05
     eps: float = 1e-6
+    input_frame: str = "mcp"
+    tip_scale: float = 1.2
+    w_tip: float = 200.0
     w_dir: float = 1.0
     w_cov: float = 20.0
     w_flat: float = 100.0
@@ -88,8 +111,9 @@ class GeoRTConfig:
     self_margin: float = 0.0
     self_batch: int = 32
     n_synthetic: int = 20000
-    synergy_fraction: float = 0.5
+    synth: dict = dataclasses.field(default_factory=dict)
     real_fraction: float = 0.5
+    real_frames: str = "train"
     n_reachable: int = 4096
     chamfer_points: int = 1024
     num_threads: int = 1
@@ -106,6 +130,13 @@ class GeoRTConfig:
             if k in d:
                 d[k] = tuple(int(v) for v in d[k])
         return cls(**d)
+
+    def __post_init__(self) -> None:
+        if self.input_frame not in INPUT_FRAMES:
+            raise GeoRTError(f"input_frame must be one of {INPUT_FRAMES}, got {self.input_frame!r}")
+        if self.real_frames not in REAL_FRAMES:
+            raise GeoRTError(f"real_frames must be one of {REAL_FRAMES}, got {self.real_frames!r}")
+        SynthConfig.from_dict(self.synth)  # checks its keys
 
 
 # ----------------------------------------------------------------------------- the five losses
@@ -275,6 +306,17 @@ def synthesize_human_motion(n: int, side: str = "right", synergy_fraction: float
         return model.keypoints(theta.to(device), scale=scale.to(device), side=side)
 
 
+def training_frames(real_motion: np.ndarray | torch.Tensor | None, which: str) -> np.ndarray | None:
+    """The frames of a (T, 21, 3) real motion that train g_psi: ``"train"`` the training part of
+    :func:`.tipmetric.heldout_split`, ``"all"`` every frame, ``"none"`` none (returns None)."""
+    if which not in REAL_FRAMES:
+        raise GeoRTError(f"real_frames must be one of {REAL_FRAMES}, got {which!r}")
+    if real_motion is None or which == "none" or not len(real_motion):
+        return None
+    arr = np.asarray(real_motion, dtype=np.float32)
+    return arr if which == "all" else arr[heldout_split(len(arr))[0]]
+
+
 # ----------------------------------------------------------------------------- the retargeter
 
 
@@ -292,6 +334,7 @@ class GeoRTRetargeter:
         self.device = torch.device(device)
         self.kin = kin or HandKinematics(spec, self.device)
         self.palm = RobotPalmFrame.from_kinematics(self.kin)
+        self.tipmap = TipTargetMap.for_robot(self.kin, self.cfg.tip_scale)
         q_open = self.palm.clamp(torch.as_tensor(spec.open_pose_vector(), dtype=self.kin.dtype, device=self.device))
         free = (self.palm.upper > self.palm.lower).cpu().numpy()
         self.groups = finger_joint_groups(spec, self.cfg.fingertips, free)
@@ -306,12 +349,25 @@ class GeoRTRetargeter:
         return self.spec.side or "right"
 
     # -------------------------------------------------------------- inference
-    def _inputs(self, can: torch.Tensor) -> torch.Tensor:
-        return can[:, list(self.cfg.fingertips)]
+    def human_inputs(self, human_kp: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(B, 21, 3) human keypoints (m, any frame) -> ``(inputs (B, 21, 3) in the input space,
+        human keypoints (B, 21, 3) m in a wrist-relative frame)`` (see the module docstring)."""
+        kp = human_kp.to(self.device, self.kin.dtype)
+        if self.cfg.input_frame == "palm":
+            can, _, _, scale = to_canonical(kp)
+            return can, can * scale[:, None, None]
+        tgt = self.tipmap.targets(kp)
+        return self.robot_inputs(tgt), (tgt - self.tipmap.origin) / self.tipmap.scale
 
-    def joints_from_canonical(self, can: torch.Tensor) -> torch.Tensor:
-        """(B, 21, 3) canonical human keypoints -> (B, n) joints (differentiable)."""
-        return self.net(self._inputs(can.to(self.device, self.kin.dtype)))
+    def robot_inputs(self, pts_root: torch.Tensor) -> torch.Tensor:
+        """(..., 3) robot root-frame points (m) -> the input space (palm lengths)."""
+        if self.cfg.input_frame == "palm":
+            return self.palm.root_to_canonical(pts_root)
+        return (pts_root - self.tipmap.origin) / self.palm.scale
+
+    def joints_from_inputs(self, x: torch.Tensor) -> torch.Tensor:
+        """(B, 21, 3) human keypoints in the input space -> (B, n) joints (differentiable)."""
+        return self.net(x.to(self.device, self.kin.dtype)[:, list(self.cfg.fingertips)])
 
     def joints(self, human_kp: torch.Tensor | np.ndarray) -> torch.Tensor:
         """(B, 21, 3) human keypoints (m, any frame) -> (B, n) joints (rad), no grad."""
@@ -319,11 +375,7 @@ class GeoRTRetargeter:
         if kp.ndim != 3 or kp.shape[1:] != (21, 3):
             raise GeoRTError(f"human keypoints must be (B, 21, 3), got {tuple(kp.shape)}")
         with torch.no_grad():
-            return self.joints_from_canonical(to_canonical(kp)[0])
-
-    def robot_canonical(self, q: torch.Tensor) -> torch.Tensor:
-        """(B, n) joints -> (B, 21, 3) robot keypoints in the robot's canonical palm coordinates."""
-        return self.palm.root_to_canonical(self.kin.keypoints(q))
+            return self.joints_from_inputs(self.human_inputs(kp)[0])
 
     # -------------------------------------------------------------- training
     def reachable_clouds(self, n: int, seed: int) -> torch.Tensor:
@@ -332,13 +384,14 @@ class GeoRTRetargeter:
         u = torch.rand(n, self.kin.num_dofs, generator=gen).to(self.device, self.kin.dtype)
         q = self.palm.lower + (self.palm.upper - self.palm.lower) * u
         with torch.no_grad():
-            can = self.robot_canonical(q)
+            can = self.robot_inputs(self.kin.keypoints(q))
         return can[:, list(self.cfg.fingertips)].transpose(0, 1).contiguous()
 
-    def losses(self, can: torch.Tensor, scale_h: torch.Tensor, clouds: torch.Tensor,
+    def losses(self, can: torch.Tensor, human_m: torch.Tensor, clouds: torch.Tensor,
                selfcol: SelfCollisionModel, gen: torch.Generator) -> dict[str, torch.Tensor]:
-        """The five terms of Eq. 2 on a batch of canonical human keypoints (B, 21, 3) with palm
-        lengths ``scale_h`` (B,) m. Returns the unweighted terms and the weighted ``total``."""
+        """The five terms of Eq. 2 and the fingertip term on a batch of human keypoints in the input
+        space ``can`` (B, 21, 3), with the same hands in metres ``human_m`` (B, 21, 3) for the pinch
+        term. Returns the unweighted terms and the weighted ``total``."""
         cfg = self.cfg
         b = can.shape[0]
         kk = list(cfg.fingertips)
@@ -352,9 +405,9 @@ class GeoRTRetargeter:
         plus[:, ar, idx] += delta
         minus[:, ar, idx] -= delta
         batch = torch.cat([can, plus.reshape(b * k, 21, 3), minus.reshape(b * k, 21, 3)])
-        q = self.joints_from_canonical(batch)
+        q = self.joints_from_inputs(batch)
         kp_root = self.kin.keypoints(q)
-        kp_can = self.palm.root_to_canonical(kp_root)
+        kp_can = self.robot_inputs(kp_root)
         x0 = kp_can[:b][:, kk]
         # x_i^R at the nudged inputs, for the nudged keypoint i only.
         xp = kp_can[b:b + b * k].reshape(b, k, 21, 3)[:, ar, idx]
@@ -364,11 +417,12 @@ class GeoRTRetargeter:
             "dir": direction_loss(xp - x0, delta, cfg.eps),
             "cov": coverage_loss(x0, clouds),
             "flat": flatness_loss(xp, x0, xm),
-            "pinch": pinch_loss(can * scale_h[:, None, None], kp_root[:b], cfg.tau_h, cfg.tau_r),
+            "pinch": pinch_loss(human_m, kp_root[:b], cfg.tau_h, cfg.tau_r),
             "self": selfcol.loss(q0[: cfg.self_batch]).mean() / self.palm.scale ** 2,
+            "tip": (x0 - can[:, kk]).square().sum(-1).sum(-1).mean(),
         }
         terms["total"] = (cfg.w_dir * terms["dir"] + cfg.w_cov * terms["cov"] + cfg.w_flat * terms["flat"]
-                          + cfg.w_pinch * terms["pinch"] + cfg.w_self * terms["self"])
+                          + cfg.w_pinch * terms["pinch"] + cfg.w_self * terms["self"] + cfg.w_tip * terms["tip"])
         return terms
 
     def fit(self, real_motion: np.ndarray | torch.Tensor | None = None, steps: int | None = None,
@@ -387,12 +441,13 @@ class GeoRTRetargeter:
     def _fit(self, real_motion, steps: int, log_every: int) -> list[dict]:
         cfg = self.cfg
         gen = torch.Generator(device="cpu").manual_seed(cfg.seed)
-        syn = synthesize_human_motion(cfg.n_synthetic, self.side, cfg.synergy_fraction, cfg.seed, self.device)
-        syn_can, _, _, syn_scale = to_canonical(syn.to(self.kin.dtype))
-        real_can = real_scale = None
-        if real_motion is not None and len(real_motion):
-            r = torch.as_tensor(np.asarray(real_motion), dtype=self.kin.dtype, device=self.device)
-            real_can, _, _, real_scale = to_canonical(r)
+        syn = synthesize_training_hands(cfg.n_synthetic, SynthConfig.from_dict(cfg.synth), self.side, cfg.seed,
+                                        self.device)
+        syn_can, syn_m = self.human_inputs(syn)
+        real_can = real_m = None
+        real = training_frames(real_motion, cfg.real_frames)
+        if real is not None:
+            real_can, real_m = self.human_inputs(torch.as_tensor(real, device=self.device))
         clouds_all = self.reachable_clouds(cfg.n_reachable, cfg.seed + 1)
         selfcol = SelfCollisionModel(self.kin, cfg.self_margin)
         opt = torch.optim.Adam(self.net.parameters(), lr=cfg.lr)
@@ -405,14 +460,14 @@ class GeoRTRetargeter:
             parts, scales = [], []
             i_syn = torch.randint(len(syn_can), (n_syn,), generator=gen).to(self.device)
             parts.append(syn_can[i_syn])
-            scales.append(syn_scale[i_syn])
+            scales.append(syn_m[i_syn])
             if n_real:
                 i_real = torch.randint(len(real_can), (n_real,), generator=gen).to(self.device)
                 parts.append(real_can[i_real])
-                scales.append(real_scale[i_real])
-            can, scale_h = torch.cat(parts), torch.cat(scales)
+                scales.append(real_m[i_real])
+            can, human_m = torch.cat(parts), torch.cat(scales)
             sub = torch.randint(clouds_all.shape[1], (cfg.chamfer_points,), generator=gen).to(self.device)
-            terms = self.losses(can, scale_h, clouds_all[:, sub], selfcol, gen)
+            terms = self.losses(can, human_m, clouds_all[:, sub], selfcol, gen)
             opt.zero_grad(set_to_none=True)
             terms["total"].backward()
             opt.step()

@@ -80,6 +80,11 @@ class SelfCollisionModel:
         self._rsum = self.kin.sphere_radii[self.pair_a] + self.kin.sphere_radii[self.pair_b] + self.margin
 
     @property
+    def pair_radius_sum(self) -> torch.Tensor:
+        """(P,) summed radii (+ margin) of the active pairs (m): a pair overlaps when closer than this."""
+        return self._rsum
+
+    @property
     def num_pairs(self) -> int:
         return int(self.pair_a.numel())
 
@@ -90,6 +95,11 @@ class SelfCollisionModel:
             return radii[self.pair_a] + radii[self.pair_b] + self.margin - dist
         dist = torch.index_select(torch.cdist(centers, centers).flatten(1), 1, self._flat)
         return self._rsum - dist
+
+    def signed_depths_of_centres(self, centers: torch.Tensor) -> torch.Tensor:
+        """(B, P) signed depth (m) of each active pair from sphere centres (B, S, 3) already computed
+        (in the kinematics' sphere order), e.g. from link poses a caller has anyway."""
+        return self._rsum - torch.index_select(torch.cdist(centers, centers).flatten(1), 1, self._flat)
 
     def signed_depths(self, q: torch.Tensor) -> torch.Tensor:
         """(B, P) signed depth (m) of each active pair: > 0 overlap, < 0 the gap between the spheres."""

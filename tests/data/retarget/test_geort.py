@@ -31,7 +31,7 @@ def test_training_lowers_loss():
     cfg = GeoRTConfig(**{**TINY, "steps": 25, "batch_size": 32, "lr": 3e-3})
     model = GeoRTRetargeter(spec, cfg)
     hist = model.fit(None, log_every=1)
-    first = np.mean([h["total"] for h in hist[:5]])
+    first = np.mean([h["total"] for h in hist[:10]])
     last = np.mean([h["total"] for h in hist[-5:]])
     assert last < first
     assert set(hist[0]) >= {"dir", "cov", "flat", "pinch", "self", "total"}
@@ -78,3 +78,27 @@ def test_training_is_deterministic_given_seed():
     kp = synthesize_human_motion(4, "right", seed=9)
     assert torch.equal(a.joints(kp), b.joints(kp))
     assert a.history[-1]["total"] == b.history[-1]["total"]
+
+
+def test_training_frames_leave_the_heldout_frames_out():
+    from synmandex_data.retarget.geort import training_frames
+    from synmandex_data.retarget.tipmetric import heldout_split
+
+    motion = np.arange(621 * 63, dtype=np.float32).reshape(621, 21, 3)
+    train = training_frames(motion, "train")
+    held = set(heldout_split(621)[1].tolist())
+    kept = {int(f[0, 0]) // 63 for f in train}
+    assert kept and not kept & held
+    assert len(training_frames(motion, "all")) == 621 and training_frames(motion, "none") is None
+    with pytest.raises(GeoRTError):
+        training_frames(motion, "some")
+    with pytest.raises(GeoRTError):
+        GeoRTConfig(input_frame="world")
+
+
+def test_tip_term_trains_down_in_the_mcp_space():
+    spec = load_builtin("xhand_right")
+    cfg = GeoRTConfig(**{**TINY, "steps": 60, "batch_size": 32, "lr": 1e-2, "w_dir": 0.0, "w_cov": 0.0,
+                         "w_flat": 0.0, "w_pinch": 0.0, "w_self": 0.0})
+    hist = GeoRTRetargeter(spec, cfg).fit(None, log_every=1)
+    assert np.mean([h["tip"] for h in hist[-10:]]) < 0.6 * np.mean([h["tip"] for h in hist[:10]])
