@@ -174,3 +174,76 @@ def seeds_to_tensors(seeds: list[RobotSeed], models: dict[str, HandModel]) -> di
         q = torch.as_tensor(np.stack([p.joints for p in poses]), **kw)
         out[side] = (pose_from_pos_quat(pos, quat), q)
     return out
+
+
+@dataclass
+class SeedPrepConfig:
+    """How refinement treats given seeds (config ``init_seeds``; random seeds never pass here).
+
+    ``enabled``: False refines the seeds as given. Otherwise each hand's joints are blended toward
+    the spec's open pose by ``open`` (0 keeps the seed's fingers, 1 is the open pose) and the wrist
+    is slid along its palm normal, the approach direction and roll kept, by the smallest shift
+    (at most ``max_shift`` m either way) that puts the palm centre between ``distance_min`` and
+    ``distance_max`` m from the surface with every collision sphere clear of the object and the
+    table by ``clearance`` m: the stand-off random seeds start from, in the human's approach.
+    A clear hand that no shift brings into the band takes the clear shift nearest to it; a hand
+    that no shift clears takes the shift with the largest clearance."""
+
+    enabled: bool = False
+    open: float = 1.0
+    distance_min: float = 0.02
+    distance_max: float = 0.05
+    clearance: float = 0.0
+    max_shift: float = 0.08
+    shift_samples: int = 65
+
+    def __post_init__(self):
+        if not 0.0 <= self.open <= 1.0 or self.distance_min > self.distance_max or self.shift_samples < 2:
+            raise InitError(f"init_seeds needs open in [0, 1], distance_min <= distance_max and shift_samples >= 2, "
+                            f"got open={self.open}, distance=[{self.distance_min}, {self.distance_max}], "
+                            f"shift_samples={self.shift_samples}")
+
+
+def _palm_axis(model: HandModel, root: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Palm centre (B, 3) and unit palm normal (B, 3) in the object frame."""
+    rot = root[:, :3, :3]
+    return rot @ model.palm_center + root[:, :3, 3], rot @ model.palm_normal
+
+
+def prepare_seed_pose(model: HandModel, obj: ObjectGeometry, root: torch.Tensor, q: torch.Tensor,
+                      cfg: SeedPrepConfig) -> tuple[torch.Tensor, torch.Tensor]:
+    """One hand's seeds (root poses (B, 4, 4), joints (B, n), object frame) -> opened and slid
+    along the palm normal as :class:`SeedPrepConfig` says. Returns new tensors."""
+    if not cfg.enabled:
+        return root, q
+    with torch.no_grad():
+        q2 = q + cfg.open * (model.open_pose - q)
+        q2 = torch.maximum(torch.minimum(q2, model.upper), model.lower)
+        palm, normal = _palm_axis(model, root)
+        spheres = model.geometry(root, q2)["spheres"]  # (B, S, 3); a wrist shift moves them rigidly
+        s = torch.linspace(-cfg.max_shift, cfg.max_shift, int(cfg.shift_samples), dtype=q.dtype, device=q.device)
+        back = -normal[:, None, :] * s[None, :, None]  # (B, K, 3): positive s backs off from the object
+        moved = spheres[:, None] + back[:, :, None]  # (B, K, S, 3)
+        gap = (obj.sdf.distance(moved) - model.radii).min(-1).values  # (B, K) closest sphere to the object
+        if np.isfinite(obj.table_offset):
+            gap = torch.minimum(gap, (obj.height(moved) - model.radii).min(-1).values)
+        palm_d = obj.sdf.distance(palm[:, None] + back)  # (B, K)
+        clear = gap >= cfg.clearance
+        band = (palm_d - palm_d.clamp(cfg.distance_min, cfg.distance_max)).abs()  # 0 inside the stand-off band
+        # Lexicographic choice: clear first, then inside (or nearest to) the band, then the smallest shift;
+        # a hand that nothing clears takes the shift with the largest clearance.
+        cost = torch.where(clear, band * 1e3 + s.abs(), torch.full_like(gap, float("inf")))
+        pick = torch.where(clear.any(1), cost.argmin(1), gap.argmax(1))
+        shift = back[torch.arange(len(q)), pick]  # (B, 3)
+        out = root.clone()
+        out[:, :3, 3] = root[:, :3, 3] + shift
+        return out, q2
+
+
+def prepare_seeds(init: dict[str, tuple[torch.Tensor, torch.Tensor]], models: dict[str, HandModel],
+                  obj: ObjectGeometry, cfg: SeedPrepConfig | None) -> dict[str, tuple[torch.Tensor, torch.Tensor]]:
+    """:func:`prepare_seed_pose` for every hand of ``init`` (side -> (roots, joints)); None or
+    disabled returns ``init`` unchanged."""
+    if cfg is None or not cfg.enabled:
+        return init
+    return {s: prepare_seed_pose(models[s], obj, r, q, cfg) for s, (r, q) in init.items()}

@@ -32,7 +32,7 @@ from synmandex_data.runner import (FilesDone, ObjectRef, ObjectSelection, RunCon
 from synmandex_envs.robots.spec import load_builtin
 
 from .energies import EnergyOptions, EnergyWeights, HandModel, ObjectGeometry
-from .init import RandomInitConfig, random_seeds, seeds_to_tensors, tensors_to_seeds
+from .init import RandomInitConfig, SeedPrepConfig, prepare_seeds, random_seeds, seeds_to_tensors, tensors_to_seeds
 from .optimizer import GraspOptimizer, MetricsConfig, OptimizerConfig, candidate_metrics
 from .stability import StabilityConfig
 
@@ -92,6 +92,7 @@ class RefineConfig:
     object_points: int = 256
     sdf: dict = field(default_factory=lambda: {"resolution": 40, "padding": 0.03, "tolerance": 1.0})
     init_random: RandomInitConfig = field(default_factory=RandomInitConfig)
+    init_seeds: SeedPrepConfig = field(default_factory=SeedPrepConfig)
     weights: EnergyWeights = field(default_factory=EnergyWeights)
     options: EnergyOptions = field(default_factory=EnergyOptions)
     optimizer: OptimizerConfig = field(default_factory=OptimizerConfig)
@@ -118,8 +119,8 @@ class RefineConfig:
         stab = dict(d.pop("stability", None) or {})
         enabled, top_k = bool(stab.pop("enabled", False)), int(stab.pop("top_k", 3))
         d = known_fields(cls, d, RefineError, "refine keys")
-        nested = {"init_random": RandomInitConfig, "optimizer": OptimizerConfig, "metrics": MetricsConfig,
-                  "admission": Admission}
+        nested = {"init_random": RandomInitConfig, "init_seeds": SeedPrepConfig, "optimizer": OptimizerConfig,
+                  "metrics": MetricsConfig, "admission": Admission}
         for key, kind in nested.items():
             if key in d:
                 d[key] = kind.from_dict(d[key]) if hasattr(kind, "from_dict") else kind(**d[key])
@@ -213,19 +214,23 @@ def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device
                   seeds: list[RobotSeed] | None = None, rng_seed: int | None = None) -> RefineResult:
     """Refine and evaluate seeds on one object (``asset``: an ObjectAsset, object frame).
 
-    ``seeds``: RobotSeeds holding exactly the hands of ``models`` (e.g. :func:`load_seeds`);
-    None draws ``cfg.n_seeds`` random ones (``cfg.init`` must be ``random`` then). ``rng_seed``:
+    ``seeds``: RobotSeeds holding exactly the hands of ``models`` (e.g. :func:`load_seeds`), first
+    prepared by ``cfg.init_seeds`` (:func:`.init.prepare_seeds`); None draws ``cfg.n_seeds`` random
+    ones (``cfg.init`` must be ``random`` then), which are never prepared. ``rng_seed``:
     the per-object RNG seed (random seeds, contact resampling); None:
     ``object_seed(cfg.seed, asset.object_id)``, what the refine command uses."""
     cfg = as_refine_config(cfg)
     object_id = asset.object_id
     obj = object_geometry(asset, cfg, device)
     rng_seed = object_seed(cfg.seed, object_id) if rng_seed is None else int(rng_seed)
+    given = seeds is not None
     if seeds is None:
         if cfg.init != "random":
             raise RefineError(f"{object_id}: init={cfg.init!r} needs seeds (see load_seeds)")
         seeds = random_seeds(models, asset.mesh, obj, object_id, int(cfg.n_seeds), rng_seed, cfg.init_random)
     init = seeds_to_tensors(seeds, models)
+    if given:  # given seeds (retargeted human pre-grasps): opened and set at a stand-off (cfg.init_seeds)
+        init = prepare_seeds(init, models, obj, cfg.init_seeds)
     ocfg = replace(cfg.optimizer, seed=rng_seed)
     opt = GraspOptimizer(models, obj, cfg.weights, ocfg, cfg.options)
     res = opt.run(init)
