@@ -25,7 +25,7 @@ from .frames import FINGERTIPS, similarity_residual
 from .geort import GeoRTRetargeter
 from .selfcollision import SelfCollisionModel
 from .tipmetric import TipScore, tip_residuals
-from .tiprefine import TipRefineConfig, TipRefiner
+from .tiprefine import TipRefineConfig, TipRefiner, retarget_wrist_fixed
 
 
 @dataclass
@@ -99,10 +99,7 @@ def heldout_rows(human_kp: np.ndarray | torch.Tensor, g: GeoRTRetargeter, refine
     q_g, s_g = _timed(lambda: g.joints(x))
     rows.append(score_rows("GeoRT g_psi", x, q_g, g, selfcol, s_g, limit_mm, collision_tol))
 
-    def full():
-        return refiner.refine(g.tipmap.targets(x)[:, tips], g.joints(x))
-
-    q_r, s_r = _timed(full)
+    q_r, s_r = _timed(lambda: retarget_wrist_fixed(g, x, refiner))
     rows.append(score_rows("g_psi + Eq. 3 (wrist fixed)", x, q_r, g, selfcol, s_r, limit_mm, collision_tol))
     if include_position:
         from .position_retarget import PositionRetargeter

@@ -212,3 +212,16 @@ class TipRefiner:
             cost = torch.where(ok, cost_c, cost)
             mu = torch.where(ok, mu * 0.3, mu * 10.0).clamp(1e-9, 1e3)
         return q
+
+
+def retarget_wrist_fixed(retargeter, human_kp: torch.Tensor, refiner: TipRefiner | None = None,
+                         cfg: TipRefineConfig | None = None) -> torch.Tensor:
+    """Human keypoints (B, 21, 3) (m, any frame, the spec's side) -> robot joints (B, n) rad with the
+    wrist fixed: g_psi (a :class:`~.geort.GeoRTRetargeter`) then this module's Eq. 3 on its
+    fingertip targets (:mod:`.tipmetric`). Pass ``refiner`` to reuse one across calls."""
+    g = retargeter
+    if refiner is None:
+        refiner = TipRefiner(g.kin, cfg, lower=g.palm.lower, upper=g.palm.upper)
+    kp = torch.as_tensor(human_kp, dtype=g.kin.dtype, device=g.kin.device)
+    targets = g.tipmap.targets(kp)[:, list(FINGERTIPS)]
+    return refiner.refine(targets, g.joints(kp))
