@@ -24,8 +24,8 @@ geometry (what refinement starts from) and how far refinement moves it:
   unrefined seed (mm), ``pen>2`` share of seeds deeper than 2 mm, ``tbl`` share with a sphere
   below the table;
 - ``narrow`` angle (deg) between the palm normal and the object's narrow principal axis (0: the
-  palm faces the thinnest side), ``miss`` distance (mm) of the object centre from the palm-normal
-  line (the seed aims past the object when large);
+  palm faces the thinnest side), ``miss`` distance (mm) from the palm-normal ray to the nearest
+  surface sample in front of the palm (~0: the palm aims at the object; large: it aims past it);
 - ``open`` mean over the five fingers of the farthest pad's distance from the palm centre (mm;
   the spec's open pose gives ``open_ref``), ``spread`` mean pairwise angle between an object's
   palm normals (deg);
@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-SOURCES = ("random", "taxonomy", "taxonomy+prep", "prior", "prior+prep")
+SOURCES = ("random", "taxonomy", "taxonomy+prep", "taxonomy+near", "prior", "prior+prep", "prior+near")
 
 
 # ----------------------------------------------------------------------------------------- seeds
@@ -97,9 +97,10 @@ def seed_geometry(model, obj, root: torch.Tensor, q: torch.Tensor) -> dict[str, 
         palm_d = obj.sdf.distance(palm)
         below = (obj.height(g["spheres"]) - model.radii).min(1).values < -1e-3 if np.isfinite(obj.table_offset) \
             else torch.zeros(len(q), dtype=torch.bool)
-        centre = obj.center if obj.center is not None else torch.zeros(3, dtype=pos.dtype)
-        rel = centre - palm
-        miss = (rel - (rel * normal).sum(-1, keepdim=True) * normal).norm(dim=-1)
+        rel = obj.points[None] - palm[:, None]  # (B, N, 3)
+        along = (rel * normal[:, None]).sum(-1)
+        off = (rel - along[..., None] * normal[:, None]).norm(dim=-1)
+        miss = torch.where(along > 0, off, torch.full_like(off, 1.0)).min(1).values
         narrow, long = principal_axes(obj)
         n_np = normal.double().cpu().numpy()
         return {"palm_mm": 1e3 * palm_d.cpu().numpy(), "below_table": below.cpu().numpy(),
@@ -132,9 +133,14 @@ def moves(model, seeds_t, final_t) -> dict[str, np.ndarray]:
 
 
 # ----------------------------------------------------------------------------------------- one object
-def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed: int, prep: bool) -> list[dict]:
+PREPS = {"prep": {}, "near": {"slide": "nearest"}}  # variant suffix -> init_seeds overrides (enabled)
+
+
+def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed: int, prep: str,
+                   raw: list | None = None) -> list[dict]:
     """Per-seed rows (geometry of what refinement starts from, unrefined and refined metrics,
-    moves) for one object; ``prep`` applies ``rcfg.init_seeds`` (else the seeds refine as given);
+    moves) for one object; ``prep`` ("", or a key of :data:`PREPS`) enables ``rcfg.init_seeds``
+    with those overrides ("": the seeds refine as given);
     random seeds are drawn again inside ``refine_object`` (the same ones), as the command does."""
     from dataclasses import replace
 
@@ -145,17 +151,17 @@ def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed:
 
     side = next(iter(models))
     model = models[side]
-    cfg = replace(rcfg, init_seeds=replace(rcfg.init_seeds, enabled=prep))
+    cfg = replace(rcfg, init_seeds=replace(rcfg.init_seeds, enabled=bool(prep), **PREPS.get(prep, {})))
     init = prepare_seeds(seeds_to_tensors(seeds, models), models, obj, cfg.init_seeds)[side]
     geo = seed_geometry(model, obj, *init)
-    raw = score_unrefined(asset, models, rcfg, "cpu", seeds)
+    raw = raw if raw is not None else score_unrefined(asset, models, rcfg, "cpu", seeds)
     res = refine_object(asset, models, cfg, torch.device("cpu"), seeds=None if source == "random" else seeds,
                         rng_seed=rng_seed)
     final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in res.grasps], models)[side]
     mv = moves(model, init, final)
     rows = []
     for i, (u, g) in enumerate(zip(raw, res.grasps)):
-        row = {"object_id": asset.object_id, "class_name": asset.class_name, "source": source + ("+prep" if prep else ""),
+        row = {"object_id": asset.object_id, "class_name": asset.class_name, "source": source + (f"+{prep}" if prep else ""),
                **{k: (v[i].tolist() if v.ndim > 1 else float(v[i])) for k, v in geo.items()},
                **{k: float(v[i]) for k, v in mv.items()}}
         for tag, m in (("raw", u.metrics), ("ref", g.metrics)):
@@ -170,17 +176,20 @@ def evaluate_object(asset, variants: list[str], models, rcfg, retarget_cfg, n: i
     """Rows of every variant (``random``, ``taxonomy``, ``prior``, each optionally ``+prep``) of one
     object; a source's seeds are made once and shared by its variants."""
     from synmandex_data.grasp.refine import object_geometry
+    from synmandex_data.pipeline import score_unrefined
     from synmandex_data.runner import object_seed
 
     obj = object_geometry(asset, rcfg, torch.device("cpu"))
     rng_seed = object_seed(rcfg.seed, asset.object_id)
     rows, made = [], {}
     for v in variants:
-        src, prep = v.split("+")[0], v.endswith("+prep")
+        src, _, prep = v.partition("+")
         if src not in made:
-            made[src] = make_seeds(src, asset, models, obj, rcfg, rng_seed, n, retarget_cfg, prior, taxonomy)
-        if made[src]:
-            rows += evaluate_seeds(asset, src, made[src], models, rcfg, obj, rng_seed, prep and src != "random")
+            seeds = make_seeds(src, asset, models, obj, rcfg, rng_seed, n, retarget_cfg, prior, taxonomy)
+            made[src] = (seeds, score_unrefined(asset, models, rcfg, "cpu", seeds) if seeds else [])
+        seeds, raw = made[src]
+        if seeds:
+            rows += evaluate_seeds(asset, src, seeds, models, rcfg, obj, rng_seed, prep if src != "random" else "", raw)
     return rows
 
 
@@ -192,7 +201,9 @@ def table2(rows: list[dict]) -> list[str]:
              ("prior", "ref"): "full, seeds as given (prior -> retarget -> refine)",
              ("prior+prep", "ref"): "full, seeds prepared (init_seeds: open + stand-off)",
              ("taxonomy", "raw"): "taxonomy seeds, unrefined", ("taxonomy", "ref"): "taxonomy -> retarget -> refine",
+             ("prior+near", "ref"): "full, seeds prepared (init_seeds slide=nearest)",
              ("taxonomy+prep", "ref"): "taxonomy -> retarget -> prepared -> refine",
+             ("taxonomy+near", "ref"): "taxonomy -> retarget -> prepared (nearest) -> refine",
              ("random", "raw"): "random seeds, unrefined"}
     out = ["| row | objects | candidates | FC % | contact % | pen. mm | G1 |", "|---|---|---|---|---|---|---|"]
     for (src, tag), name in names.items():

@@ -182,7 +182,9 @@ class SeedPrepConfig:
 
     ``enabled``: False refines the seeds as given. Otherwise each hand's joints are blended toward
     the spec's open pose by ``open`` (0 keeps the seed's fingers, 1 is the open pose) and the wrist
-    is slid along its palm normal, the approach direction and roll kept, by the smallest shift
+    is slid (orientation kept) along its palm normal (``slide="normal"``) or toward the object's
+    nearest surface sample in front of the palm (``"nearest"``: fingertip grasps, whose palm
+    normal passes beside the object, close in along the fingers), by the smallest shift
     (at most ``max_shift`` m either way) that puts the palm centre between ``distance_min`` and
     ``distance_max`` m from the surface with every collision sphere clear of the object and the
     table by ``clearance`` m: the stand-off random seeds start from, in the human's approach.
@@ -191,6 +193,7 @@ class SeedPrepConfig:
 
     enabled: bool = False
     open: float = 1.0
+    slide: str = "normal"
     distance_min: float = 0.02
     distance_max: float = 0.05
     clearance: float = 0.0
@@ -198,6 +201,8 @@ class SeedPrepConfig:
     shift_samples: int = 65
 
     def __post_init__(self):
+        if self.slide not in ("normal", "nearest"):
+            raise InitError(f"init_seeds.slide must be 'normal' or 'nearest', got {self.slide!r}")
         if not 0.0 <= self.open <= 1.0 or self.distance_min > self.distance_max or self.shift_samples < 2:
             raise InitError(f"init_seeds needs open in [0, 1], distance_min <= distance_max and shift_samples >= 2, "
                             f"got open={self.open}, distance=[{self.distance_min}, {self.distance_max}], "
@@ -210,6 +215,18 @@ def _palm_axis(model: HandModel, root: torch.Tensor) -> tuple[torch.Tensor, torc
     return rot @ model.palm_center + root[:, :3, 3], rot @ model.palm_normal
 
 
+def _toward_nearest(obj: ObjectGeometry, palm: torch.Tensor, normal: torch.Tensor) -> torch.Tensor:
+    """(B, 3) unit directions from the palm centre to the nearest surface sample in front of the
+    palm (positive along ``normal``); the palm normal where no sample is in front."""
+    rel = obj.points[None] - palm[:, None]  # (B, N, 3)
+    dist = rel.norm(dim=-1)
+    front = (rel * normal[:, None]).sum(-1) > 0
+    idx = torch.where(front, dist, torch.full_like(dist, float("inf"))).argmin(1)
+    d = rel[torch.arange(len(palm)), idx]
+    d = d / d.norm(dim=-1, keepdim=True).clamp_min(1e-9)
+    return torch.where(front.any(1, keepdim=True), d, normal)
+
+
 def prepare_seed_pose(model: HandModel, obj: ObjectGeometry, root: torch.Tensor, q: torch.Tensor,
                       cfg: SeedPrepConfig) -> tuple[torch.Tensor, torch.Tensor]:
     """One hand's seeds (root poses (B, 4, 4), joints (B, n), object frame) -> opened and slid
@@ -220,6 +237,8 @@ def prepare_seed_pose(model: HandModel, obj: ObjectGeometry, root: torch.Tensor,
         q2 = q + cfg.open * (model.open_pose - q)
         q2 = torch.maximum(torch.minimum(q2, model.upper), model.lower)
         palm, normal = _palm_axis(model, root)
+        if cfg.slide == "nearest":
+            normal = _toward_nearest(obj, palm, normal)
         spheres = model.geometry(root, q2)["spheres"]  # (B, S, 3); a wrist shift moves them rigidly
         s = torch.linspace(-cfg.max_shift, cfg.max_shift, int(cfg.shift_samples), dtype=q.dtype, device=q.device)
         back = -normal[:, None, :] * s[None, :, None]  # (B, K, 3): positive s backs off from the object
