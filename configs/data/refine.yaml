@@ -22,6 +22,12 @@ object_points: 256        # object surface samples for the object-in-hand term
 sdf: {resolution: 40, padding: 0.03, tolerance: 1.0}   # grid SDF; exact fallback off (tolerance >> voxel)
 init_random: {distance_min: 0.02, distance_max: 0.05, jitter_deg: 20.0, joint_noise: 0.15, min_point_height: 0.01,
               oversample: 16, table_clearance: 0.0}
+# init_seeds: how given seeds (init=seeds, generate source=human_prior / taxonomy) are treated before
+# refinement (grasp/init.py SeedPrepConfig): joints blended toward the open pose by `open`, wrist slid
+# (orientation kept) along the palm normal (slide: normal) or toward the nearest surface sample
+# (slide: nearest) to a clear palm stand-off in [distance_min, distance_max] m. Random seeds never pass here.
+init_seeds: {enabled: false, open: 1.0, slide: normal, distance_min: 0.02, distance_max: 0.05, clearance: 0.0,
+             max_shift: 0.08, shift_samples: 65}
 energy:
   # Collision terms weigh ~2.7x the contact pull (an L1 distance, so pads reach the surface
   # instead of stalling mm away); measured on 8 train objects x 60 seeds: FC 20.7 -> 41.7 %,

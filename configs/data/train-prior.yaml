@@ -13,8 +13,10 @@ model:                  # synmandex_data.human_prior.diffusion.DiffusionConfig (
   schedule: cosine
   label_drop: 0.1
 train:                  # synmandex_data.human_prior.train.TrainConfig
-  # Measured (644 records / 72 objects, one thread, 2-core box shared with other jobs): ~0.3-0.45 s/step,
-  # nearly all of it the MLP's forward + backward (batch 256); 20000 steps ~ 2 h of one core.
+  # Measured (644 records / 72 objects, one thread): ~0.36-0.40 s/step on a 2-core box shared with other
+  # jobs (0.44-0.48 before the per-object BPS MLP + fused AdamW), nearly all of it the MLP's forward +
+  # backward (batch 256); 20000 steps ~ 2 h of a free core. /work/runs/prior/prior.pt: 2500 steps in
+  # 2062 s (0.82 s/step wall at load ~7), loss 10.6 -> 1.65 (still falling).
   steps: 20000
   batch_size: 256
   lr: 0.001
