@@ -49,6 +49,7 @@ def main() -> None:
     ap.add_argument("--legacy", action="store_true", help="also the v1 tables (all frames, 21 keypoints)")
     ap.add_argument("--frames", type=int, default=0, help="legacy tables: only the first N real frames (0: all)")
     ap.add_argument("--synthetic-frames", type=int, default=300)
+    ap.add_argument("--plot", default=None, help="write a PNG of each frame's worst fingertip residual here")
     ap.add_argument("--cache-dir", default=None)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--objects", nargs="*", default=[], help="library object ids: retarget their corpus to seeds")
@@ -80,10 +81,32 @@ def main() -> None:
                               + (f" + {len(train)} other real frames)" if args.real_frames == "train" else " only)")
                               + f"; fingertip metric: R={model.tipmap.rot.int().tolist()}, x{model.tipmap.scale}, "
                               "wrist fixed; tip mm over tips x frames; >lim: frames with a tip > 70 mm"))
+            if args.plot:
+                plot_worst(rows, held, args.plot, f"{name}: worst fingertip per held-out frame")
         if args.legacy:
             legacy_tables(name, model, real, args)
     if args.objects:
         seed_check(args.objects, cfg, args.cache_dir)
+
+
+def plot_worst(rows, frames: np.ndarray, path: str, title: str) -> None:
+    """PNG of each held-out frame's worst fingertip residual (mm) per method."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 3.6), dpi=110)
+    for r in rows:
+        ax.plot(np.arange(len(frames)), r.worst_mm, lw=1.1, label=f"{r.tip.method} (mean tip {r.tip.mean_mm:.1f} mm)")
+    ax.axhline(70.0, color="k", ls="--", lw=0.8)
+    ax.set_xlabel("held-out frame (blocks of 30 consecutive frames, concatenated)")
+    ax.set_ylabel("worst fingertip residual (mm)")
+    ax.set_title(title)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path)
+    print(f"   wrote {path}")
 
 
 def legacy_tables(name: str, model, real: np.ndarray | None, args) -> None:

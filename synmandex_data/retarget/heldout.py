@@ -30,11 +30,12 @@ from .tiprefine import TipRefineConfig, TipRefiner, retarget_wrist_fixed
 
 @dataclass
 class HeldoutRow:
-    """One method on the scored frames: the fingertip :class:`TipScore` and the 21-keypoint
-    similarity residual ``resid21_mm`` (mean, mm)."""
+    """One method on the scored frames: the fingertip :class:`TipScore`, the 21-keypoint
+    similarity residual ``resid21_mm`` (mean, mm) and each frame's worst fingertip ``worst_mm`` (T,)."""
 
     tip: TipScore
     resid21_mm: float
+    worst_mm: np.ndarray
 
 
 def _timed(fn, min_seconds: float = 0.3) -> tuple[object, float]:
@@ -57,7 +58,7 @@ def score_rows(method: str, human_kp: torch.Tensor, q: torch.Tensor, g: GeoRTRet
         coll = int((selfcol.max_depth(q) > collision_tol).sum())
     tip = TipScore(method, len(q), float(d.mean()), float(d.max()), int((d.max(1).values > limit_mm).sum()),
                    limit_mm, coll, len(q) / max(seconds, 1e-12))
-    return HeldoutRow(tip, 1000.0 * float(r21))
+    return HeldoutRow(tip, 1000.0 * float(r21), d.max(1).values.cpu().numpy())
 
 
 def best_per_frame(refiner: TipRefiner, targets: torch.Tensor, starts: int = 12, seed: int = 0) -> torch.Tensor:
@@ -87,19 +88,27 @@ def best_per_frame(refiner: TipRefiner, targets: torch.Tensor, starts: int = 12,
 
 def heldout_rows(human_kp: np.ndarray | torch.Tensor, g: GeoRTRetargeter, refine_cfg: TipRefineConfig | None = None,
                  limit_mm: float = 70.0, collision_tol: float = 0.005, include_position: bool = True,
-                 include_best: bool = True) -> list[HeldoutRow]:
+                 include_best: bool = True, throughput_batch: int = 1024) -> list[HeldoutRow]:
     """Score g_psi, g_psi + wrist-fixed Eq. 3, the position baseline and the per-frame floor on the
-    (T, 21, 3) human frames ``human_kp`` (m, the spec's side; frames g_psi has not trained on)."""
+    (T, 21, 3) human frames ``human_kp`` (m, the spec's side; frames g_psi has not trained on).
+
+    The batched methods' frames/s are timed on one batch of at least ``throughput_batch`` frames
+    (the scored frames repeated), as a user retargeting a recording in one call would run them;
+    the position baseline is sequential by construction and timed on the scored frames once."""
     kin = g.kin
     x = torch.as_tensor(np.asarray(human_kp), dtype=kin.dtype, device=kin.device)
     selfcol = SelfCollisionModel(kin)
     refiner = TipRefiner(kin, refine_cfg, selfcol, lower=g.palm.lower, upper=g.palm.upper)
     tips = list(FINGERTIPS)
     rows = []
-    q_g, s_g = _timed(lambda: g.joints(x))
+    reps = max(1, -(-throughput_batch // len(x)))
+    x_big = x.repeat(reps, 1, 1)
+    per_frame = len(x) / len(x_big)  # seconds per batch of x_big -> seconds for len(x) frames
+    q_g = g.joints(x)
+    s_g = _timed(lambda: g.joints(x_big))[1] * per_frame
     rows.append(score_rows("GeoRT g_psi", x, q_g, g, selfcol, s_g, limit_mm, collision_tol))
-
-    q_r, s_r = _timed(lambda: retarget_wrist_fixed(g, x, refiner))
+    q_r = retarget_wrist_fixed(g, x, refiner)
+    s_r = _timed(lambda: retarget_wrist_fixed(g, x_big, refiner))[1] * per_frame
     rows.append(score_rows("g_psi + Eq. 3 (wrist fixed)", x, q_r, g, selfcol, s_r, limit_mm, collision_tol))
     if include_position:
         from .position_retarget import PositionRetargeter
