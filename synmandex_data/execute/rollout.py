@@ -13,7 +13,9 @@ Typed rejections, first violated condition in time order:
 
 - ``sim_unstable``: the simulator produced non-finite state (the env's ``SimulationError``);
 - ``disturbed_before_grasp``: before the fingers close, the object moved more than
-  ``disturb_translation`` m or ``disturb_rotation`` rad from its start pose (the approach hit it);
+  ``disturb_translation`` m or ``disturb_rotation`` rad from its start pose (the approach hit it), and
+  also from where it goes by itself with the robot held still (an object that rolls or settles at its
+  rest pose; that reference run happens only for a trial that failed the first test);
 - ``slip``: the object rose at least ``slip_rise`` m during the lift but not past the threshold
   (it came up with the hand and slid out);
 - ``lift_failed``: it never rose ``slip_rise`` m.
@@ -161,10 +163,32 @@ class RolloutRunner:
             return Rollout(False, FailureReason.sim_unstable, 0.0, False, np.array(track), len(track) - 1,
                            None, {"error": str(err)})
         track = np.array(track)
-        failure, max_lift = classify(track, plan.phase, self.admission)
         held = bool(np.asarray(info.get("success", [False])).reshape(-1)[0])
+        failure, max_lift = classify(track, plan.phase, self.admission)
+        extras = {}
+        if failure == FailureReason.disturbed_before_grasp:
+            # an object that rolls or settles by itself is not disturbed by the approach: measure from its own
+            # track with the robot held still (ball_006 rolls 1.3 cm / 11 deg at its rest pose)
+            still = self.still_track(plan, seed=seed, object_yaw=object_yaw, reset_options=reset_options)
+            failure, max_lift = classify(track, plan.phase, self.admission, still)
+            if failure == FailureReason.disturbed_before_grasp:
+                extras["disturbance"] = first_disturbance(track, plan.phase, self.admission, still)
         out = {k: np.stack(v) for k, v in frames.items()} if frames is not None else None
-        return Rollout(failure is None, failure, max_lift, held, track, len(plan), out)
+        return Rollout(failure is None, failure, max_lift, held, track, len(plan), out, extras)
+
+    def still_track(self, plan: ArmHandPlan, *, seed: int = 0, object_yaw: float = 0.0,
+                    reset_options: dict | None = None) -> np.ndarray:
+        """Object world poses (n+1, 7) from the same reset with the robot held at the plan's first target for
+        the n steps before the fingers close (the reference of the disturbance check)."""
+        import torch
+
+        self.env.reset(seed=int(seed), options={"object_yaw": float(object_yaw), **(reset_options or {})})
+        hold = torch.as_tensor(plan.actions[:1], dtype=torch.float32)
+        track = [self._object_pose()]
+        for _ in range(int(np.sum(plan.phase < Phase.CLOSE))):
+            self.env.step(hold)
+            track.append(self._object_pose())
+        return np.array(track)
 
     @staticmethod
     def _record(frames: dict, obs: dict, action: np.ndarray, phase: int) -> None:

@@ -1,5 +1,6 @@
 """Eq. 8 admission and the typed rollout rejections on object tracks."""
 import numpy as np
+import pytest
 
 from synmandex_data.dataset.schema import Phase
 from synmandex_data.execute.rollout import AdmissionConfig, classify
@@ -48,3 +49,24 @@ def test_first_disturbance_names_the_step_phase_and_size():
     assert first_disturbance(_track(np.linspace(0, 0.14, 15)), PHASES, AdmissionConfig()) is None
     d = first_disturbance(_track(np.linspace(0, 0.14, 15), pre_shift=0.02), PHASES, AdmissionConfig())
     assert d["step"] == 0 and d["phase"] == "approach" and abs(d["translation"] - 0.02) < 1e-9 and d["rotation"] == 0.0
+
+
+@pytest.mark.slow
+def test_runner_does_not_blame_the_robot_for_an_object_that_rolls_by_itself():
+    """ball_006 rolls ~1.3 cm off its library rest pose with the robot still: a plan that never moves the
+    robot is a lift failure, not a disturbance."""
+    from synmandex_data.execute.phases import ArmHandPlan
+    from synmandex_data.execute.rollout import RolloutRunner
+    from synmandex_envs.robots.bimanual import arm_home_pose
+
+    phases = np.array([Phase.APPROACH] * 60 + [Phase.CLOSE] * 4 + [Phase.LIFT] * 4)
+    plan = ArmHandPlan(np.repeat(arm_home_pose()[None], len(phases), 0).astype(np.float32), phases, {})
+    runner = RolloutRunner("ball_006", record=False)
+    try:
+        still = runner.still_track(plan)
+        moved = np.linalg.norm(still[:, :3] - still[0, :3], axis=1).max()
+        assert moved > AdmissionConfig().disturb_translation  # the premise: it rolls past the threshold
+        out = runner.run(plan)
+        assert out.failure == FailureReason.lift_failed
+    finally:
+        runner.close()
