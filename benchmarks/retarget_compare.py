@@ -45,6 +45,8 @@ def main() -> None:
     ap.add_argument("--real-frames", default="train", choices=["train", "none"],
                     help="real frames g_psi trains on (the held-out frames never)")
     ap.add_argument("--steps", type=int, default=None, help="g_psi training steps (default: GeoRTConfig)")
+    ap.add_argument("--score-all", action="store_true",
+                    help="with --real-frames none: score every real frame (g_psi has seen none of them)")
     ap.add_argument("--no-position", action="store_true", help="skip the (slow, sequential) position baseline")
     ap.add_argument("--legacy", action="store_true", help="also the v1 tables (all frames, 21 keypoints)")
     ap.add_argument("--frames", type=int, default=0, help="legacy tables: only the first N real frames (0: all)")
@@ -55,6 +57,8 @@ def main() -> None:
     ap.add_argument("--objects", nargs="*", default=[], help="library object ids: retarget their corpus to seeds")
     ap.add_argument("--skip-motion", action="store_true", help="only the --objects seed check")
     args = ap.parse_args()
+    if args.score_all and args.real_frames != "none":
+        ap.error("--score-all needs --real-frames none (otherwise g_psi has trained on some of the frames)")
     torch.set_num_threads(args.threads)
     names = args.specs or ["xhand_right"]
     over = {"real_frames": args.real_frames} | ({} if args.steps is None else {"steps": args.steps})
@@ -76,8 +80,11 @@ def main() -> None:
             print("   (real human motion not found: no held-out table)")
         else:
             train, held = heldout_split(len(real))
+            if args.score_all:
+                held = np.arange(len(real))
             rows = heldout_rows(real[held], model, include_position=not args.no_position)
-            print(format_rows(rows, f"-- {name}: {len(held)} held-out real frames (g_psi trained on synthesized hands"
+            kind = "all real frames, none seen" if args.score_all else "held-out real frames"
+            print(format_rows(rows, f"-- {name}: {len(held)} {kind} (g_psi trained on synthesized hands"
                               + (f" + {len(train)} other real frames)" if args.real_frames == "train" else " only)")
                               + f"; fingertip metric: R={model.tipmap.rot.int().tolist()}, x{model.tipmap.scale}, "
                               "wrist fixed; tip mm over tips x frames; >lim: frames with a tip > 70 mm"))

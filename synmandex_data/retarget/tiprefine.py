@@ -45,7 +45,7 @@ class TipRefineConfig:
     damping: float = 1e-5
     lambda_self: float = 50.0
     repair_depth: float = 0.002
-    repair_iters: int = 4
+    repair_iters: int = 8
     repair_pairs: int = 16
 
     @classmethod
