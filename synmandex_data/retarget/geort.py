@@ -42,7 +42,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,7 +55,9 @@ from synmandex_data.config import known_fields
 from synmandex_envs.robots.kinematics import HandKinematics
 from synmandex_envs.robots.spec import HandSpec
 
-from .frames import FINGERTIPS, PINCH_PAIRS, RobotPalmFrame, to_canonical
+from .frames import FINGERTIPS, RobotPalmFrame, to_canonical
+from .geort_losses import chamfer_distance, coverage_loss, direction_loss, flatness_loss, pinch_loss  # noqa: F401
+from .motion import REAL_MOTION_ENV, REAL_MOTION_NAME, find_real_motion, load_motion, synthesize_human_motion  # noqa: F401
 from .selfcollision import SelfCollisionModel
 from .synmotion import SynthConfig, synthesize_training_hands
 from .tipmetric import TipTargetMap, heldout_split
@@ -64,8 +65,6 @@ from .tipmetric import TipTargetMap, heldout_split
 CHECKPOINT_VERSION = 2
 INPUT_FRAMES = ("mcp", "palm")
 REAL_FRAMES = ("train", "all", "none")
-REAL_MOTION_ENV = "SYNMANDEX_HUMAN_MOTION"
-REAL_MOTION_NAME = "human_hand_keypoints_mediapipe_right.npy"
 
 
 class GeoRTError(ValueError):
@@ -137,48 +136,6 @@ class GeoRTConfig:
         if self.real_frames not in REAL_FRAMES:
             raise GeoRTError(f"real_frames must be one of {REAL_FRAMES}, got {self.real_frames!r}")
         SynthConfig.from_dict(self.synth)  # checks its keys
-
-
-# ----------------------------------------------------------------------------- the five losses
-
-
-def direction_loss(dx: torch.Tensor, delta: torch.Tensor, eps: float = 1e-6) -> torch.Tensor:
-    """Eq. 15: ``sum_i E[1 - dx_i . delta_i / (|dx_i| |delta_i| + eps)]`` for (B, K, 3) robot
-    displacements ``dx`` and human nudges ``delta``: 0 when every direction agrees, 2 when opposite."""
-    cos = (dx * delta).sum(-1) / (dx.norm(dim=-1) * delta.norm(dim=-1) + eps)
-    return (1.0 - cos).sum(-1).mean()
-
-
-def chamfer_distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """Symmetric Chamfer distance of point sets (N, D) and (M, D): mean squared distance from each
-    point to the nearest point of the other set, summed over both directions."""
-    d2 = torch.cdist(a, b).square()
-    return d2.min(dim=1).values.mean() + d2.min(dim=0).values.mean()
-
-
-def coverage_loss(robot_kp: torch.Tensor, clouds: torch.Tensor) -> torch.Tensor:
-    """Eq. 16: ``sum_i CD({x_i^R(g(X_m))}_m, P_i^R)`` for robot keypoints (B, K, 3) over a batch and
-    reachable clouds (K, M, 3)."""
-    return sum(chamfer_distance(robot_kp[:, i], clouds[i]) for i in range(robot_kp.shape[1]))
-
-
-def flatness_loss(x_plus: torch.Tensor, x0: torch.Tensor, x_minus: torch.Tensor) -> torch.Tensor:
-    """Eq. 17: ``sum_i E ||x_i(X+d) - 2 x_i(X) + x_i(X-d)||^2`` for (B, K, 3) robot keypoints."""
-    return (x_plus - 2.0 * x0 + x_minus).square().sum(-1).sum(-1).mean()
-
-
-def pinch_loss(human_kp: torch.Tensor, robot_kp: torch.Tensor, tau_h: float, tau_r: float,
-               pairs: tuple[tuple[int, int], ...] = PINCH_PAIRS) -> torch.Tensor:
-    """Eq. 18: ``sum_(i,j) 1[|x_i^H - x_j^H| < tau_h] max(0, |x_i^R - x_j^R| - tau_r)^2``, batch mean.
-
-    ``human_kp``, ``robot_kp``: (B, 21, 3) in metres (any frames: only in-hand distances are used).
-    """
-    ia = torch.tensor([p[0] for p in pairs], device=human_kp.device)
-    ib = torch.tensor([p[1] for p in pairs], device=human_kp.device)
-    dh = (human_kp[:, ia] - human_kp[:, ib]).norm(dim=-1)
-    dr = (robot_kp[:, ia] - robot_kp[:, ib]).norm(dim=-1)
-    active = (dh < tau_h).to(dr.dtype)
-    return (active * (dr - tau_r).clamp_min(0.0).square()).sum(-1).mean()
 
 
 # ----------------------------------------------------------------------------- network
@@ -253,57 +210,6 @@ class GeoRTNet(nn.Module):
         driven = self.slot >= 0
         logits = torch.where(driven, flat[:, self.slot.clamp_min(0)], self.rest_logit)
         return self.lower + (self.upper - self.lower) * torch.sigmoid(logits)
-
-
-# ----------------------------------------------------------------------------- data
-
-
-def find_real_motion() -> Path | None:
-    """The real human keypoint motion file: ``$SYNMANDEX_HUMAN_MOTION``, else ``../shared/data/...``
-    beside the checkout; ``None`` when neither exists (training then uses synthesized motion only)."""
-    env = os.environ.get(REAL_MOTION_ENV)
-    if env:
-        return Path(env) if Path(env).is_file() else None
-    shared = os.environ.get("SYNMANDEX_SHARED_DIR")
-    root = Path(shared) if shared else Path(__file__).resolve().parents[3] / "shared"
-    cand = root / "data" / REAL_MOTION_NAME
-    return cand if cand.is_file() else None
-
-
-def load_motion(path: str | Path, side: str = "right", source_side: str = "right") -> np.ndarray:
-    """Read a (T, 21, 3) keypoint array (m); mirror it (x -> -x) when ``side`` differs from ``source_side``."""
-    arr = np.load(path).astype(np.float32)
-    if arr.ndim != 3 or arr.shape[1:] != (21, 3):
-        raise GeoRTError(f"{path}: expected (T, 21, 3) keypoints, got {arr.shape}")
-    if side != source_side:
-        arr = arr * np.array([-1.0, 1.0, 1.0], dtype=np.float32)
-    return arr
-
-
-def synthesize_human_motion(n: int, side: str = "right", synergy_fraction: float = 0.5, seed: int = 0,
-                            device: str | torch.device = "cpu") -> torch.Tensor:
-    """(n, 21, 3) human keypoints (m, hand frame) from the human hand model with joint angles sampled
-    over its ranges: a ``1 - synergy_fraction`` share independently uniform, the rest along a shared
-    flexion level plus noise (fists, pinches, half-open hands), with hand scales in [0.85, 1.15]."""
-    from synmandex_data.human_prior.hand_model import JOINT_LOWER, JOINT_UPPER, HandModel
-
-    gen = torch.Generator(device="cpu").manual_seed(seed)
-    lo, hi = JOINT_LOWER, JOINT_UPPER
-    u = torch.rand(n, lo.numel(), generator=gen)
-    n_syn = int(round(n * synergy_fraction))
-    level = torch.rand(n_syn, 1, generator=gen)
-    noise = 0.15 * torch.randn(n_syn, lo.numel(), generator=gen)
-    # Flexion level maps the hand from flat (angle 0) to the upper flexion limit; abduction stays mid.
-    zero_frac = (0.0 - lo) / (hi - lo)
-    syn = zero_frac + level * (1.0 - zero_frac) + noise
-    abd = torch.arange(lo.numel()) % 4 == 1
-    syn[:, abd] = 0.5 + 0.2 * torch.randn(n_syn, int(abd.sum()), generator=gen)
-    u[:n_syn] = syn.clamp(0.0, 1.0)
-    theta = lo + (hi - lo) * u
-    scale = 0.85 + 0.3 * torch.rand(n, generator=gen)
-    model = HandModel(device=device)
-    with torch.no_grad():
-        return model.keypoints(theta.to(device), scale=scale.to(device), side=side)
 
 
 def training_frames(real_motion: np.ndarray | torch.Tensor | None, which: str) -> np.ndarray | None:
