@@ -11,6 +11,8 @@ ddim_steps: 20          # 0 = full ancestral DDPM
 side: null              # null = any; or left / right
 grasp_type: null
 hand_role: null
+oversample: 4           # draw oversample x n, keep the first n whose keypoints clear the table (the prior does not see it)
+table_clearance: 0.008  # m, lowest keypoint above the table at the object's rest pose
 seed: 0                 # per object SeedSequence([seed, *object_id bytes]) seeds labels and noise
 device: cpu
 workers: 1              # objects sampled at once in spawned processes

@@ -29,7 +29,7 @@ from .records import HumanPreGrasp, load_records
 from .train import TrainConfig, train_from_records
 
 __all__ = ["train_prior", "sample_prior", "eval_prior", "SampleConfig", "HumanPrior", "load_prior", "cached_prior",
-           "sample_object", "SampleJob"]
+           "sample_object", "SampleJob", "keypoint_heights", "above_table"]
 
 
 class PriorCommandError(ValueError):
@@ -87,6 +87,13 @@ class SampleConfig:
     side: str | None = None
     grasp_type: str | None = None
     hand_role: str | None = None
+    # The prior sees the object (BPS, object frame), not the table: on a held-out object resting in
+    # another orientation some samples put the hand under the table (seed_quality.py: all of
+    # handlebar_011's, a fifth over 8 objects). ``oversample`` x n are drawn and the first n whose
+    # keypoints all stay ``table_clearance`` m above the table at the asset's rest pose are kept
+    # (draw order), topped up by the highest others. oversample=1 keeps every draw.
+    oversample: int = 4
+    table_clearance: float = 0.008
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "SampleConfig":
@@ -129,12 +136,35 @@ def sample_object(prior: HumanPrior, asset, cfg: SampleConfig, seed: int) -> lis
     rng = np.random.default_rng(int(seed))
     n = int(cfg.n)
     # Unspecified side / type / role: drawn from the training mix, so every record has real labels.
-    lab = draw_labels(prior.label_combos, n, rng, cfg.side, cfg.grasp_type, cfg.hand_role)
+    m = n * max(1, int(cfg.oversample))
+    lab = draw_labels(prior.label_combos, m, rng, cfg.side, cfg.grasp_type, cfg.hand_role)
     if int(cfg.ddim_steps) > 0:
-        h = prior.model.sample_ddim(code, torch.as_tensor(lab), n, steps=int(cfg.ddim_steps), generator=gen)
+        h = prior.model.sample_ddim(code, torch.as_tensor(lab), m, steps=int(cfg.ddim_steps), generator=gen)
     else:
-        h = prior.model.sample(code, torch.as_tensor(lab), n, generator=gen)
-    return vectors_to_records(h.cpu().numpy(), lab, object_id=asset.object_id)
+        h = prior.model.sample(code, torch.as_tensor(lab), m, generator=gen)
+    records = vectors_to_records(h.cpu().numpy(), lab, object_id=asset.object_id)
+    return records if m == n else above_table(records, asset, n, float(cfg.table_clearance))
+
+
+def keypoint_heights(records: list[HumanPreGrasp], asset) -> np.ndarray:
+    """(N,) lowest keypoint height (m) above the table, the asset resting at its rest pose; +inf
+    for an asset without one."""
+    rest = getattr(asset, "rest_pose", None)
+    if rest is None:
+        return np.full(len(records), np.inf)
+    row = np.asarray(rest.matrix(), dtype=float)[2]  # z row of table-from-object
+    kp = np.stack([np.asarray(r.keypoints, dtype=float) for r in records])  # (N, 21, 3) object frame
+    return (kp @ row[:3] + row[3]).min(1)
+
+
+def above_table(records: list[HumanPreGrasp], asset, n: int, clearance: float) -> list[HumanPreGrasp]:
+    """The first ``n`` records (draw order) whose keypoints clear the table by ``clearance`` m,
+    topped up by the highest of the others when fewer clear it."""
+    low = keypoint_heights(records, asset)
+    ok = np.flatnonzero(low >= clearance)
+    rest = np.flatnonzero(low < clearance)
+    order = np.concatenate([ok, rest[np.argsort(-low[rest], kind="stable")]])[:n]
+    return [records[i] for i in order]
 
 
 @dataclass

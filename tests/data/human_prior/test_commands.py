@@ -63,3 +63,37 @@ def test_train_sample_eval_commands(tmp_path, capsys) -> None:
     scores = json.loads(capsys.readouterr().out)
     assert set(scores) >= {"prior", "nn", "reference"} and scores["n_objects"]["value"] == 2.0
     assert scores["reference"]["wrist_w1_mm"] < 1e-6
+
+
+class _Rest:
+    """A rest pose lifting the object frame by ``z`` m (table-from-object = translation)."""
+
+    def __init__(self, z: float) -> None:
+        self.z = z
+
+    def matrix(self) -> np.ndarray:
+        m = np.eye(4)
+        m[2, 3] = self.z
+        return m
+
+
+class _Asset:
+    def __init__(self, z: float) -> None:
+        self.rest_pose = _Rest(z)
+
+
+def test_above_table_keeps_clear_records_in_draw_order_and_tops_up_with_the_highest() -> None:
+    from synmandex_data.human_prior.commands import above_table, keypoint_heights
+
+    recs = _records("can_000", 6, 0.04)
+    for r, low_z in zip(recs, [-0.10, 0.01, -0.05, 0.02, -0.30, 0.03]):  # lowest keypoint z, object frame
+        r.keypoints = r.keypoints + np.array([0.0, 0.0, low_z - r.keypoints[:, 2].min()])
+    asset = _Asset(0.04)  # the table 4 cm below the object-frame origin: heights = low_z + 0.04
+    low = keypoint_heights(recs, asset)
+    expect = np.array([r.keypoints[:, 2].min() for r in recs]) + 0.04
+    np.testing.assert_allclose(low, expect, atol=1e-9)
+    kept = above_table(recs, asset, 4, 0.008)
+    clear = [i for i in range(6) if low[i] >= 0.008]
+    assert clear == [1, 3, 5]  # 5 / 6 / 7 cm above the table
+    assert [next(i for i, x in enumerate(recs) if x is r) for r in kept] == clear + [2]  # then the highest of the others (1 cm below)
+    assert keypoint_heights(recs, object()).tolist() == [np.inf] * 6  # no rest pose: no table
