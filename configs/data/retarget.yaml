@@ -24,7 +24,8 @@ collision_tol: 0.005         # m, seed self-collision counted in the summary abo
 geort:                       # GeoRTConfig (synmandex_data/retarget/geort.py)
   steps: 1600
   batch_size: 128
-  lr: 0.002
+  hidden: [128, 128]         # per-finger MLP widths
+  lr: 0.003
   delta_std: 0.05            # finite-difference nudge, palm lengths
   input_frame: mcp           # mcp: fingertip targets, wrist-fixed convention (retarget/tipmetric.py); palm: v1 canonical
   tip_scale: 1.2             # human hand -> robot size factor of the mcp convention

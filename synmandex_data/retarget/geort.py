@@ -91,10 +91,10 @@ class GeoRTConfig:
     """
 
     fingertips: tuple[int, ...] = FINGERTIPS
-    hidden: tuple[int, ...] = (64, 64)
+    hidden: tuple[int, ...] = (128, 128)
     steps: int = 1600
     batch_size: int = 128
-    lr: float = 2e-3
+    lr: float = 3e-3
     delta_std: float = 0.05
     eps: float = 1e-6
     input_frame: str = "mcp"
