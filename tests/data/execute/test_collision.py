@@ -13,16 +13,6 @@ RIGHT_PAN = BIMANUAL_JOINT_NAMES.index("right_shoulder_pan_joint")
 RIGHT_LIFT = BIMANUAL_JOINT_NAMES.index("right_shoulder_lift_joint")
 
 
-@pytest.fixture(autouse=True)
-def _one_torch_thread():
-    # torch's thread pool spin-waits on this small shared CPU: small batched kernels run many
-    # times slower with 2 threads than with 1 (restore the caller's setting afterwards)
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
-
-
 @pytest.fixture(scope="module")
 def model():
     return RobotSphereModel(dtype=torch.float64)

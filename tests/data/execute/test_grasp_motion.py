@@ -18,14 +18,6 @@ from synmandex_envs.robots.bimanual import arm_home_pose, hand_spec
 PALM_DOWN_RIGHT = np.array([[0, 0, -1], [1, 0, 0], [0, -1, 0]], float)
 
 
-@pytest.fixture(autouse=True)
-def _one_torch_thread():
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
-
-
 @pytest.fixture(scope="module")
 def solved():
     """A right palm-down grasp 12 cm above the table in front of the robot, solved by the real IK."""

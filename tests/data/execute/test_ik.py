@@ -20,16 +20,6 @@ PALM_DOWN = {"right": np.array([[0, 0, -1], [1, 0, 0], [0, -1, 0]], float),
 FAST = dict(num_seeds=48)
 
 
-@pytest.fixture(autouse=True)
-def _one_torch_thread():
-    # torch's thread pool spin-waits on this small shared CPU: small batched kernels run many
-    # times slower with 2 threads than with 1 (restore the caller's setting afterwards)
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
-
-
 def palm_down(side: str, x: float, y: float, z: float) -> np.ndarray:
     """World pose of the hand root link with the palm centre (6 cm from it) at (x, y, z)."""
     pose = np.eye(4)

@@ -13,16 +13,6 @@ from synmandex_envs.robots.transforms import pose_np
 ARM = {"left": slice(0, 6), "right": slice(18, 24)}
 
 
-@pytest.fixture(autouse=True)
-def _one_torch_thread():
-    # torch's thread pool spin-waits on this small shared CPU: small batched kernels run many
-    # times slower with 2 threads than with 1 (restore the caller's setting afterwards)
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
-
-
 @pytest.fixture(scope="module")
 def bimanual_kin():
     return HandKinematics(bimanual_spec(), dtype=torch.float64, surface_points_per_link=0)
