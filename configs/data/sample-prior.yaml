@@ -11,7 +11,8 @@ ddim_steps: 20          # 0 = full ancestral DDPM
 side: null              # null = any; or left / right
 grasp_type: null
 hand_role: null
-oversample: 4           # draw oversample x n, keep the first n whose keypoints clear the table (the prior does not see it)
+oversample: 8           # draw oversample x n, keep the first n whose keypoints clear the table (the prior does not see it)
+frames: 4               # draws split over the object as is and turned half about z, x, y (samples turned back)
 table_clearance: 0.008  # m, lowest keypoint above the table at the object's rest pose
 seed: 0                 # per object SeedSequence([seed, *object_id bytes]) seeds labels and noise
 device: cpu

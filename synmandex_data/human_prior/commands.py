@@ -24,7 +24,7 @@ import torch
 from synmandex_data.config import known_fields, plain
 
 from .bps import BPSEncoder
-from .diffusion import DiffusionConfig, PreGraspDiffusion, draw_labels, load_checkpoint, vectors_to_records
+from .diffusion import LAYOUT, DiffusionConfig, PreGraspDiffusion, draw_labels, load_checkpoint, vectors_to_records
 from .records import HumanPreGrasp, load_records
 from .train import TrainConfig, train_from_records
 
@@ -92,8 +92,14 @@ class SampleConfig:
     # handlebar_011's, a fifth over 8 objects). ``oversample`` x n are drawn and the first n whose
     # keypoints all stay ``table_clearance`` m above the table at the asset's rest pose are kept
     # (draw order), topped up by the highest others. oversample=1 keeps every draw.
-    oversample: int = 4
+    oversample: int = 8
     table_clearance: float = 0.008
+    # The prior's proposals are tied to the object frame, and a held-out object's frame can put
+    # them all under the table (handlebar_011's up axis is opposite to every training handlebar's).
+    # ``frames`` > 1 splits the draws over the object turned by the first ``frames`` of
+    # FRAME_TURNS (BPS of the turned mesh, samples turned back: exact grasps of the same object),
+    # so the table filter can keep proposals on the free side.
+    frames: int = 4
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "SampleConfig":
@@ -131,19 +137,47 @@ def sample_object(prior: HumanPrior, asset, cfg: SampleConfig, seed: int) -> lis
 
     ``seed`` seeds both the label draw and the diffusion noise, so an object's samples depend only
     on (checkpoint, asset, cfg, seed); the command passes ``object_seed(seed, object_id)``."""
-    code = torch.as_tensor(prior.encoder.encode(asset))
     gen = torch.Generator(device=prior.model.device).manual_seed(int(seed))
     rng = np.random.default_rng(int(seed))
     n = int(cfg.n)
-    # Unspecified side / type / role: drawn from the training mix, so every record has real labels.
     m = n * max(1, int(cfg.oversample))
+    # Unspecified side / type / role: drawn from the training mix, so every record has real labels.
     lab = draw_labels(prior.label_combos, m, rng, cfg.side, cfg.grasp_type, cfg.hand_role)
-    if int(cfg.ddim_steps) > 0:
-        h = prior.model.sample_ddim(code, torch.as_tensor(lab), m, steps=int(cfg.ddim_steps), generator=gen)
-    else:
-        h = prior.model.sample(code, torch.as_tensor(lab), m, generator=gen)
-    records = vectors_to_records(h.cpu().numpy(), lab, object_id=asset.object_id)
+    k = max(1, min(int(cfg.frames), len(FRAME_TURNS), m))
+    chunks = np.array_split(np.arange(m), k)  # frame j proposes draws chunks[j]; frame 0 is the object as is
+    h = np.concatenate([_sample_turned(prior, asset, FRAME_TURNS[j], lab[idx], cfg, gen)
+                        for j, idx in enumerate(chunks)])
+    records = vectors_to_records(h, lab, object_id=asset.object_id)
     return records if m == n else above_table(records, asset, n, float(cfg.table_clearance))
+
+
+# Rotations (object frame, about the object-frame origin) the prior is also asked about: identity,
+# then a half turn about z, x and y.
+FRAME_TURNS = tuple(np.diag(d).astype(np.float64) for d in ([1, 1, 1], [-1, -1, 1], [1, -1, -1], [-1, 1, -1]))
+
+
+def _sample_turned(prior: HumanPrior, asset, turn: np.ndarray, lab: np.ndarray, cfg: SampleConfig,
+                   gen: torch.Generator) -> np.ndarray:
+    """Pre-grasp vectors (len(lab), 29) for ``asset``, proposed by the prior for the object turned by
+    ``turn`` (3x3) and turned back: wrist position and both 6D rotation columns rotate by turn^T."""
+    if np.allclose(turn, np.eye(3)):
+        code = prior.encoder.encode(asset)
+    else:
+        import trimesh
+
+        mesh = trimesh.Trimesh(asset.mesh.vertices @ turn.T, asset.mesh.faces, process=False)
+        code = prior.encoder.encode(mesh, object_id=f"{asset.object_id}-turn")
+    code_t = torch.as_tensor(code)
+    lab_t = torch.as_tensor(lab)
+    if int(cfg.ddim_steps) > 0:
+        h = prior.model.sample_ddim(code_t, lab_t, len(lab), steps=int(cfg.ddim_steps), generator=gen)
+    else:
+        h = prior.model.sample(code_t, lab_t, len(lab), generator=gen)
+    h = h.cpu().numpy().astype(np.float64)
+    for sl in (LAYOUT.wrist_pos, slice(LAYOUT.wrist_rot6d.start, LAYOUT.wrist_rot6d.start + 3),
+               slice(LAYOUT.wrist_rot6d.start + 3, LAYOUT.wrist_rot6d.stop)):
+        h[:, sl] = h[:, sl] @ turn  # row vectors: (turn^T v)^T = v^T turn
+    return h.astype(np.float32)
 
 
 def keypoint_heights(records: list[HumanPreGrasp], asset) -> np.ndarray:

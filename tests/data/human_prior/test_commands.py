@@ -97,3 +97,37 @@ def test_above_table_keeps_clear_records_in_draw_order_and_tops_up_with_the_high
     assert clear == [1, 3, 5]  # 5 / 6 / 7 cm above the table
     assert [next(i for i, x in enumerate(recs) if x is r) for r in kept] == clear + [2]  # then the highest of the others (1 cm below)
     assert keypoint_heights(recs, object()).tolist() == [np.inf] * 6  # no rest pose: no table
+
+
+def test_turned_frame_samples_are_grasps_of_the_same_object() -> None:
+    """A proposal for the object turned by T, turned back, equals the proposal the prior makes for
+    the turned mesh itself, rotated by T^T (same noise): the turn changes which grasps the prior
+    proposes, never their geometry relative to the object."""
+    import trimesh
+
+    from synmandex_data.human_prior.bps import BPSEncoder
+    from synmandex_data.human_prior.commands import FRAME_TURNS, HumanPrior, SampleConfig, _sample_turned
+    from synmandex_data.human_prior.diffusion import LAYOUT, DiffusionConfig, PreGraspDiffusion, labels_for
+
+    torch.manual_seed(0)
+    model = PreGraspDiffusion(DiffusionConfig(bps_dim=32, hidden=32, n_blocks=1, cond_dim=16, timesteps=10)).eval()
+    prior = HumanPrior(model, BPSEncoder(n_points=32, radius=0.2, cache=False))
+    box = trimesh.creation.box(extents=[0.12, 0.05, 0.03])
+
+    class Asset:
+        object_id, mesh = "box", box
+
+    turn = FRAME_TURNS[2]  # half turn about x
+    lab = np.repeat(labels_for("right", "power_wrap", "single")[None], 6, 0)
+    cfg = SampleConfig(n=6, ddim_steps=4)
+    back = _sample_turned(prior, Asset(), turn, lab, cfg, torch.Generator().manual_seed(5))
+    turned = trimesh.Trimesh(box.vertices @ turn.T, box.faces, process=False)
+
+    class Turned:
+        object_id, mesh = "box_turned", turned
+
+    direct = _sample_turned(prior, Turned(), np.eye(3), lab, cfg, torch.Generator().manual_seed(5))
+    for sl in (LAYOUT.wrist_pos, slice(3, 6), slice(6, 9)):
+        np.testing.assert_allclose(back[:, sl], direct[:, sl] @ turn, atol=1e-5)
+    np.testing.assert_allclose(back[:, LAYOUT.theta], direct[:, LAYOUT.theta], atol=1e-6)
+    assert all(abs(np.linalg.det(t) - 1) < 1e-9 for t in FRAME_TURNS)  # proper rotations: a right hand stays right
