@@ -65,6 +65,8 @@ class PolicyConfig:
     concatenated to the pooled feature (pooled readout). Paper Sec. 3.3: the policy "relies on visual geometry
     and proprioception"; measured: without it (and with ``loc_param="absolute"``) 128 demo frames did not
     overfit below ~1.3 rad teacher-forced L2 (see docs/policy_summary.md)"""
+    state_in_queries: bool = False
+    """queries readout with ``use_state``: also add the joint-state feature to every action query"""
     loc_param: str = "state"
     """where the truncated normal's location comes from: ``"state"``: normalized current joint state plus a learned
     offset (the head predicts the motion; zero output holds the current pose), ``"absolute"``: the head predicts the

@@ -99,7 +99,8 @@ class ChunkPolicy(nn.Module):
         else:
             state = self.state_proj(self.normalizer.norm_state(batch[STATE_KEY].float()))
             if cfg.readout == "queries":  # one more point-side token: queries read it, like the points
-                latents = self.readout(torch.cat([tokens, state.unsqueeze(1)], dim=1))
+                latents = self.readout(torch.cat([tokens, state.unsqueeze(1)], dim=1),
+                                       query_bias=state if cfg.state_in_queries else None)
             else:  # pooled: beside the max-pooled point feature
                 latents = self.readout(tokens, extra=state)
         raw = self.head(latents).float()

@@ -41,10 +41,15 @@ class ActionQueryReadout(nn.Module):
         self.blocks = nn.TransformerEncoder(layer, num_layers, enable_nested_tensor=False)
         self.norm = nn.LayerNorm(d_model)
 
-    def forward(self, tokens: torch.Tensor, return_all: bool = False) -> torch.Tensor:
-        """``tokens (B, P, d)`` -> ``(B, H, d)`` latents (or all ``(B, P+H, d)`` outputs when ``return_all``)."""
+    def forward(self, tokens: torch.Tensor, return_all: bool = False,
+                query_bias: torch.Tensor | None = None) -> torch.Tensor:
+        """``tokens (B, P, d)`` -> ``(B, H, d)`` latents (or all ``(B, P+H, d)`` outputs when ``return_all``).
+        ``query_bias (B, d)``: added to every query (e.g. the joint-state feature)."""
         b, p, _ = tokens.shape
-        x = torch.cat([tokens, self.queries.unsqueeze(0).expand(b, -1, -1).to(tokens.dtype)], dim=1)
+        queries = self.queries.unsqueeze(0).expand(b, -1, -1).to(tokens.dtype)
+        if query_bias is not None:
+            queries = queries + query_bias.unsqueeze(1).to(tokens.dtype)
+        x = torch.cat([tokens, queries], dim=1)
         out = self.norm(self.blocks(x, mask=one_way_mask(p, self.horizon, tokens.device)))
         return out if return_all else out[:, p:]
 

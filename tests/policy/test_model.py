@@ -238,10 +238,11 @@ def test_state_relative_location_is_softly_bounded(tiny_policy):
     assert bool((grad > 0).all())
 
 
-@pytest.mark.parametrize("name,reads_state", [("pointnet", True), ("pooled", True), ("scene_only", False)])
-def test_only_robot_aware_variants_read_the_joint_state(name, reads_state, tiny_policy):
+@pytest.mark.parametrize("name,kw,reads_state", [("pointnet", {}, True), ("pointnet", {"state_in_queries": True}, True),
+                                                 ("pooled", {}, True), ("scene_only", {}, False)])
+def test_only_robot_aware_variants_read_the_joint_state(name, kw, reads_state, tiny_policy):
     torch.manual_seed(0)
-    policy = _with_head(ChunkPolicy(make_config(name, **tiny_policy), toy_stats()), None).eval()
+    policy = _with_head(ChunkPolicy(make_config(name, **kw, **tiny_policy), toy_stats()), None).eval()
     batch = toy_batch()
     moved = {**batch, "observation.state": batch["observation.state"] + 0.3}
     with torch.no_grad():
