@@ -13,7 +13,7 @@ dataset:
 train:
   epochs: 50
   batch_size: 64
-  lr: 1.0e-4
+  lr: 1.0e-4              # Table 14; the CPU runs of docs/policy_summary.md used 1e-3 (544 steps, batch 32)
   weight_decay: 1.0e-4
   grad_clip: 1.0
   amp: true               # autocast on CUDA only

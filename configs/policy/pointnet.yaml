@@ -11,6 +11,9 @@ readout: queries
 use_state: true           # proprioception: the 36-D joint state as one more token (paper: "visual geometry and proprioception")
 loc_param: state          # state: TN location = normalized current joints + learned offset; absolute: the head alone
 loc_margin: 0.1           # state + loc_in_box: location softly bounded to the joint box widened by 10 % of each range
+state_in_queries: false   # also add the state feature to every action query (overfit 150 steps: 0.29 vs 0.35 rad)
+# Measured (docs/policy_summary.md): absolute loc, no state: 0 % closed loop; state loc + state token, 4 epochs on
+# 33 demos (544 steps, batch 32, lr 1e-3, 34 min on 2 CPU cores): 38.5 % seen (26 episodes), 25 % held-out (8).
 d_model: 128
 levels:                   # set-abstraction levels: FPS centres, ball radius (m), neighbours, shared MLP
   - {npoint: 256, radius: 0.06, nsample: 16, mlp: [32, 32, 64]}
