@@ -2,7 +2,7 @@
 
     python benchmarks/seed_quality.py [--n-objects 8] [--n-seeds 48] [--sources random,taxonomy,prior]
         [--checkpoint /work/runs/prior/prior.pt] [--hand xhand_right] [--out seed_quality.json]
-        [--refine KEY=VALUE ...] [--retarget KEY=VALUE ...] [--taxonomy KEY=VALUE ...]
+        [--refine KEY=VALUE ...] [--retarget KEY=VALUE ...] [--taxonomy JSON] [--sample JSON]
 
 Objects: the held-out split, ``--n-objects`` spread evenly over it (``ObjectSelection``, as
 ``refine n_objects=8``). Per object and source, ``--n-seeds`` seeds:
@@ -48,7 +48,7 @@ SOURCES = ("random", "taxonomy", "taxonomy+prep", "taxonomy+near", "prior", "pri
 
 # ----------------------------------------------------------------------------------------- seeds
 def make_seeds(source: str, asset, models, obj, rcfg, rng_seed: int, n: int, retarget_cfg, prior=None,
-               taxonomy: dict | None = None) -> list:
+               taxonomy: dict | None = None, sample: dict | None = None) -> list:
     """``n`` RobotSeeds of ``source`` for one object (fewer for taxonomy when it has fewer records)."""
     from synmandex_data.grasp.init import random_seeds
 
@@ -64,7 +64,7 @@ def make_seeds(source: str, asset, models, obj, rcfg, rng_seed: int, n: int, ret
     elif source == "prior":
         from synmandex_data.human_prior.commands import SampleConfig, sample_object
 
-        records = sample_object(prior, asset, SampleConfig(n=n, side=side), rng_seed)
+        records = sample_object(prior, asset, SampleConfig.from_dict({**(sample or {}), "n": n, "side": side}), rng_seed)
     else:
         raise ValueError(f"source must be one of {SOURCES}, got {source!r}")
     return retarget_object(records, retarget_models(retarget_cfg), retarget_cfg, rng_seed)[:n]
@@ -172,7 +172,7 @@ def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed:
 
 
 def evaluate_object(asset, variants: list[str], models, rcfg, retarget_cfg, n: int, prior=None,
-                    taxonomy=None) -> list[dict]:
+                    taxonomy=None, sample=None) -> list[dict]:
     """Rows of every variant (``random``, ``taxonomy``, ``prior``, each optionally ``+prep``) of one
     object; a source's seeds are made once and shared by its variants."""
     from synmandex_data.grasp.refine import object_geometry
@@ -185,7 +185,7 @@ def evaluate_object(asset, variants: list[str], models, rcfg, retarget_cfg, n: i
     for v in variants:
         src, _, prep = v.partition("+")
         if src not in made:
-            seeds = make_seeds(src, asset, models, obj, rcfg, rng_seed, n, retarget_cfg, prior, taxonomy)
+            seeds = make_seeds(src, asset, models, obj, rcfg, rng_seed, n, retarget_cfg, prior, taxonomy, sample)
             made[src] = (seeds, score_unrefined(asset, models, rcfg, "cpu", seeds) if seeds else [])
         seeds, raw = made[src]
         if seeds:
@@ -272,6 +272,7 @@ def main() -> None:
     ap.add_argument("--refine", nargs="*", default=[], help="refine config overrides (key=value)")
     ap.add_argument("--retarget", nargs="*", default=[], help="retarget config overrides (key=value)")
     ap.add_argument("--taxonomy", default="{}", help="corpus synth overrides as JSON")
+    ap.add_argument("--sample", default="{}", help="SampleConfig overrides as JSON, e.g. '{\"frames\": 1, \"oversample\": 1}'")
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--out", type=Path, default=None, help="per-seed rows (json)")
     args = ap.parse_args()
@@ -293,7 +294,8 @@ def main() -> None:
     rows, t0 = [], time.perf_counter()
     for ref in refs:
         asset = ref.load()
-        rows += evaluate_object(asset, sources, models, rcfg, rtcfg, args.n_seeds, prior, json.loads(args.taxonomy))
+        rows += evaluate_object(asset, sources, models, rcfg, rtcfg, args.n_seeds, prior, json.loads(args.taxonomy),
+                                json.loads(args.sample))
         print(f"[seed_quality] {asset.object_id} done ({time.perf_counter() - t0:.0f}s)", flush=True)
     model = models[next(iter(models))]
     ref_open = float(_open_reach(model, model.open_pose[None])[0]) * 1e3
