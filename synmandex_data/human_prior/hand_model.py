@@ -257,12 +257,24 @@ def matrix_to_axis_angle(r: torch.Tensor) -> torch.Tensor:
 
 
 def rot6d_to_matrix(d6: torch.Tensor) -> torch.Tensor:
-    """Zhou et al. 2019 continuous 6D rotation (first two columns) -> (...,3,3) via Gram-Schmidt."""
-    a1, a2 = d6[..., 0:3], d6[..., 3:6]
+    """Zhou et al. 2019 continuous 6D rotation (first two columns) -> (...,3,3) via Gram-Schmidt.
+
+    Computed in float64 and returned in the input dtype: in float32, two nearly parallel columns
+    (an undertrained prior's samples) leave b1 . b2 well above 1e-4 after one Gram-Schmidt pass. A
+    second column parallel to the first (or zero) is replaced by the unit vector perpendicular to b1
+    in the plane of b1 and the world axis least aligned with it, so the result is always a rotation."""
+    dtype = d6.dtype
+    d = d6.double()
+    a1, a2 = d[..., 0:3], d[..., 3:6]
     b1 = torch.nn.functional.normalize(a1, dim=-1)
-    b2 = torch.nn.functional.normalize(a2 - (b1 * a2).sum(-1, keepdim=True) * b1, dim=-1)
+    r = a2 - (b1 * a2).sum(-1, keepdim=True) * b1
+    eye = torch.eye(3, dtype=d.dtype, device=d.device)
+    axis = eye[b1.abs().argmin(-1)]
+    fallback = axis - (b1 * axis).sum(-1, keepdim=True) * b1
+    degenerate = r.norm(dim=-1, keepdim=True) <= 1e-9 * a2.norm(dim=-1, keepdim=True).clamp(min=1e-30)
+    b2 = torch.nn.functional.normalize(torch.where(degenerate, fallback, r), dim=-1)
     b3 = torch.cross(b1, b2, dim=-1)
-    return torch.stack([b1, b2, b3], dim=-1)
+    return torch.stack([b1, b2, b3], dim=-1).to(dtype)
 
 
 def matrix_to_rot6d(r: torch.Tensor) -> torch.Tensor:

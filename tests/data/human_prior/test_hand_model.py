@@ -125,3 +125,16 @@ def test_shape_dict_round_trip_and_bones_cover_all_keypoints() -> None:
     m = HandModel()
     assert torch.allclose(m.keypoints(theta, shape=shape), m.keypoints(theta, shape=shape2))
     assert sorted({b for pair in BONES for b in pair}) == list(range(21))
+
+
+def test_rot6d_gives_proper_rotations_for_nearly_parallel_and_parallel_columns() -> None:
+    gen = torch.Generator().manual_seed(3)
+    a1 = torch.randn(200, 3, generator=gen)
+    near = a1 * torch.rand(200, 1, generator=gen) * 5 + 1e-5 * torch.randn(200, 3, generator=gen)
+    d6 = torch.cat([torch.cat([a1, near], -1), torch.cat([a1, 2 * a1], -1), torch.cat([a1, torch.zeros_like(a1)], -1)])
+    r = rot6d_to_matrix(d6.float())
+    assert r.dtype == torch.float32
+    eye = torch.eye(3).expand(len(d6), 3, 3)
+    assert (r @ r.transpose(1, 2) - eye).abs().max() < 1e-5
+    assert torch.allclose(torch.linalg.det(r), torch.ones(len(d6)), atol=1e-5)
+    assert torch.allclose(r[:, :, 0], torch.nn.functional.normalize(d6[:, :3], dim=-1), atol=1e-6)
