@@ -25,8 +25,9 @@ import numpy as np
 import torch
 
 from synmandex_data.dataset.schema import Phase
+from synmandex_data.execute.grasp_motion import GraspMotionPlanner
 from synmandex_data.execute.keyframes import Keyframe, make_keyframe
-from synmandex_data.execute.phases import ArmHandPlan, PhaseConfig, build_plan, hand_slices
+from synmandex_data.execute.phases import ArmHandPlan, PhaseConfig
 from synmandex_data.execute.rollout import AdmissionConfig, classify, first_disturbance
 from synmandex_data.execute.stage import ExecuteConfig, world_points
 from synmandex_data.records import RefinedGrasp
@@ -129,6 +130,8 @@ class ObjectTrials:
         self.motions = MotionBuilder(device=device)
         self.collision = RobotSphereModel(device=device)
         self.limits = np.stack([self.motions.lower, self.motions.upper], 1)
+        self.grasp_motion = GraspMotionPlanner(self.collision, self.home, self.motions.open_hands, self.limits,
+                                               self.ik_cfg, self.planner_cfg, self.phase_cfg, ecfg.dt, device)
         self.record = bool(record)
         common = dict(env_kwargs or {}, object_xy=tuple(ecfg.object_xy))
         if record:
@@ -174,66 +177,13 @@ class ObjectTrials:
         return pts if extra is None or not len(extra) else np.concatenate([pts, extra])
 
     def lift_plan(self, kf: Keyframe, sol, seed: int, extra_points=None) -> tuple[ArmHandPlan | None, str | None, str]:
-        """(plan, failure, stage): pre-grasp / lift moves, planned approach, phases.
-
-        The pre-grasp is ``phases.pregrasp_offset`` m back along each hand's approach direction, fingers
-        open; when no approach to it can be planned (the open hand too close to the object there, or no
-        collision-free path), it is retried farther back (``PhaseConfig.pregrasp_offsets``), at the same
-        inward speed."""
-        from synmandex_data.execute.cartesian import straight_move
-
+        """(plan, failure, stage): pre-grasp / lift moves, planned approach against the object (and
+        clutter) points, phases; the generator's :class:`~synmandex_data.execute.grasp_motion.GraspMotionPlanner`."""
         if sol.failure is not None:
             return None, sol.failure.value, "ik"
-        sides = list(kf.hands)
-        q_grasp = np.asarray(sol.q, dtype=np.float64)
-        pre = q_grasp.copy()
-        f = self.phase_cfg.pregrasp_open_fraction
-        for s in sides:
-            pre[hand_slices(s)[1]] = (1 - f) * kf.hands[s].joints + f * self.motions.open_hands[s]
-        up = straight_move(q_grasp, {s: kf.hands[s].raised(self.phase_cfg.lift_height) for s in sides},
-                           device=self.device)
-        if max(up.pos_err.values()) > self.ik_cfg.reject_wrist_pos:
-            return None, "ik_unreachable", "pregrasp_or_lift_ik"
-        points = self._points(kf, seed, extra_points)
-        failure = ("ik_unreachable", "pregrasp_or_lift_ik")
-        for offset in self.phase_cfg.pregrasp_offsets():
-            back = straight_move(pre, {s: kf.hands[s].backed_off(offset) for s in sides}, device=self.device)
-            if max(back.pos_err.values()) > self.ik_cfg.reject_wrist_pos:
-                continue
-            approach = self._plan_approach(back.q, sides, points)
-            if approach is None:
-                failure = ("arm_collision", "approach_plan")
-                continue
-            # joint-linear inward move (the generator's): following the reversed back-off path instead was
-            # measured to change single lifts either way (apple_005: 14.7 -> -0.7 cm) with no gain shown
-            plan = build_plan(home=self.home, approach_path=approach, pregrasp=back.q, grasp=q_grasp, lift=up.q,
-                              sides=sides, open_hands=self.motions.open_hands, limits=self.limits, cfg=self.phase_cfg,
-                              pregrasp_steps=self.phase_cfg.pregrasp_steps_for(offset))
-            plan.waypoints["pregrasp_offset"] = np.array([offset])
-            return plan, None, "plan"
-        return None, failure[0], failure[1]
-
-    def _plan_approach(self, q_pre: np.ndarray, sides: list[str], points: np.ndarray) -> np.ndarray | None:
-        """Retimed home -> ``q_pre`` path (T, 36), arms planned against the object (and clutter) points with
-        the IK margins and, with ``phases.approach_hand_clearance``, the moving hands kept that far off them
-        (the collision model's own object check covers the arm links only); None when unsolved."""
-        from synmandex_data.execute.planner import approach_checker, plan_joint_path, retime
-
-        arm_idx = np.concatenate([np.arange(36)[hand_slices(s)[0]] for s in sides])
-        is_valid = approach_checker(self.collision, q_pre, arm_idx, points, self.ik_cfg.margins, sides,
-                                    self.phase_cfg.approach_hand_clearance)
-        res = plan_joint_path(self.home[arm_idx], q_pre[arm_idx], self.limits[arm_idx, 0], self.limits[arm_idx, 1],
-                              is_valid, self.planner_cfg)
-        if not res.solved:
-            return None
-        path = np.repeat(q_pre[None], len(res.path), 0)
-        path[:, arm_idx] = res.path
-        frac = np.linspace(0.0, 1.0, len(path))[:, None]
-        for s in sides:
-            h = hand_slices(s)[1]
-            path[:, h] = (1 - frac) * self.home[h] + frac * q_pre[h]
-        path[0] = self.home
-        return retime(path, self.ecfg.dt, self.planner_cfg.max_joint_vel, self.planner_cfg.max_joint_acc)
+        plan, failure, stage = self.grasp_motion.plan(kf, np.asarray(sol.q, dtype=np.float64),
+                                                      self._points(kf, seed, extra_points))
+        return plan, None if failure is None else failure.value, stage
 
     # ------------------------------------------------------------------ simulation
     def scene_points(self, protocol: Protocol, seed: int, n_per_actor: int = 96) -> np.ndarray:
