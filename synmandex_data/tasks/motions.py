@@ -21,7 +21,7 @@ import numpy as np
 import torch
 
 from synmandex_data.execute.cartesian import straight_move
-from synmandex_data.execute.phases import hand_slices
+from synmandex_data.execute.phases import hand_slices, resample
 
 
 class MotionError(ValueError):
@@ -41,12 +41,7 @@ def smooth_resample(q0: np.ndarray, waypoints: np.ndarray, steps: int) -> np.nda
     waypoint index), timed by smoothstep; the last row is exactly ``waypoints[-1]``."""
     if steps < 1:
         raise MotionError(f"steps must be >= 1, got {steps}")
-    knots = np.concatenate([np.asarray(q0, dtype=np.float64)[None], np.asarray(waypoints, dtype=np.float64)])
-    s = np.arange(1, steps + 1) / steps
-    s = s * s * (3 - 2 * s) * (len(knots) - 1)
-    i = np.minimum(np.floor(s).astype(int), len(knots) - 2)
-    frac = (s - i)[:, None]
-    return (1 - frac) * knots[i] + frac * knots[i + 1]
+    return resample(q0, waypoints, steps)
 
 
 @dataclass
