@@ -9,8 +9,7 @@ Per phase (``synmandex_data.dataset.Phase`` ids, stored per frame in the dataset
 
 - ``approach``: the planned, collision-checked arm path from the home pose to the pre-grasp
   configuration (hand ``pregrasp_offset`` m back along its approach direction, fingers open);
-- ``pregrasp``: onto the grasp wrist pose, fingers still open: along the given Cartesian path (the
-  hand root on a straight line along its approach direction) or, without one, a straight joint-space move;
+- ``pregrasp``: onto the grasp wrist pose, fingers still open, by a straight joint-space move;
 - ``close``: fingers from open to the refined grasp joints;
 - ``squeeze``: fingers driven ``squeeze_delta`` rad past the grasp along each joint's closing
   direction (grasp minus open), clipped to the joint limits;
@@ -137,8 +136,7 @@ def resample(start: np.ndarray, waypoints: np.ndarray, steps: int) -> np.ndarray
 
 def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndarray, grasp: np.ndarray,
                lift: np.ndarray, sides: list[str], open_hands: dict[str, np.ndarray], limits: np.ndarray,
-               cfg: PhaseConfig, pregrasp_path: np.ndarray | None = None,
-               pregrasp_steps: int | None = None) -> ArmHandPlan:
+               cfg: PhaseConfig, pregrasp_steps: int | None = None) -> ArmHandPlan:
     """Compose the phases from 36-D configurations.
 
     ``approach_path`` (T, 36): the retimed approach at the control rate (row 0 = home, last =
@@ -146,9 +144,7 @@ def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndar
     fingers open; ``grasp`` the arms at the grasp and the fingers at the refined grasp; ``lift`` the
     arms raised (fingers as in ``grasp``). ``open_hands``: side -> (12,) open finger pose.
     ``limits`` (36, 2). Arms/hands of sides not in ``sides`` stay at ``home`` throughout.
-    ``pregrasp_path`` (W, 36): optional arm waypoints after ``pregrasp`` ending at the grasp arms (e.g. the
-    straight Cartesian back-off path reversed; its finger columns are ignored, the fingers stay open);
-    ``pregrasp_steps``: that phase's length (default ``cfg.pregrasp_steps``).
+    ``pregrasp_steps``: the pregrasp phase's length (default ``cfg.pregrasp_steps``).
     """
     for name, q in (("home", home), ("pregrasp", pregrasp), ("grasp", grasp), ("lift", lift)):
         if np.shape(q) != (36,) or not np.isfinite(q).all():
@@ -168,8 +164,7 @@ def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndar
         lifted[hand] = closed[hand]
     segments = [
         (Phase.APPROACH, approach),
-        (Phase.PREGRASP, _pregrasp_rows(pregrasp, pre_close, pregrasp_path, sides,
-                                        int(pregrasp_steps or cfg.pregrasp_steps))),
+        (Phase.PREGRASP, linear(pregrasp, pre_close, int(pregrasp_steps or cfg.pregrasp_steps))),
         (Phase.CLOSE, linear(pre_close, grasp, cfg.close_steps)),
         (Phase.SQUEEZE, linear(grasp, closed, cfg.squeeze_steps)),
         (Phase.LIFT, linear(closed, lifted, cfg.lift_steps)),
@@ -185,19 +180,3 @@ def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndar
     return ArmHandPlan(actions.astype(np.float32), np.concatenate(phase).astype(np.int64), boundaries,
                        {"home": home, "pregrasp": pregrasp, "grasp": grasp, "squeezed": closed, "lift": lifted})
 
-
-def _pregrasp_rows(pregrasp: np.ndarray, pre_close: np.ndarray, path: np.ndarray | None, sides: list[str],
-                   steps: int) -> np.ndarray:
-    """The pregrasp phase: joint-linear to ``pre_close`` or along ``path``'s arm waypoints (fingers of
-    ``pre_close`` throughout), ending exactly at ``pre_close``."""
-    if path is None or not len(path):
-        return linear(pregrasp, pre_close, steps)
-    path = np.asarray(path, dtype=np.float64)
-    if path.ndim != 2 or path.shape[1] != 36 or not np.isfinite(path).all():
-        raise PhaseError(f"pregrasp_path must be a finite (W, 36) array, got shape {path.shape}")
-    way = np.repeat(pre_close[None], len(path), 0)
-    for side in sides:
-        arm = hand_slices(side)[0]
-        way[:, arm] = path[:, arm]
-    way[-1] = pre_close
-    return resample(pregrasp, way, steps)

@@ -66,25 +66,3 @@ def test_pregrasp_offsets_retry_farther_back_at_the_configured_speed():
     assert PhaseConfig().pregrasp_offsets() == [0.06]
     with pytest.raises(PhaseError, match="pregrasp_offset_max"):
         PhaseConfig.from_dict({"pregrasp_offset": 0.06, "pregrasp_offset_max": 0.03})
-
-
-def test_pregrasp_follows_the_given_arm_path_with_open_fingers():
-    rng = np.random.default_rng(2)
-    home, approach, pre, grasp, lift, limits = _inputs(rng)
-    arm, hand = hand_slices("right")
-    mid = pre.copy()
-    mid[arm] = 0.5 * (pre[arm] + grasp[arm]) + 0.05  # a bend the joint-linear move would not make
-    mid[hand] = 0.7  # finger columns of the path are ignored
-    target = grasp.copy()
-    target[hand] = pre[hand]
-    cfg = PhaseConfig(pregrasp_steps=8)
-    plan = build_plan(home=home, approach_path=approach, pregrasp=pre, grasp=grasp, lift=lift, sides=["right"],
-                      open_hands={"right": np.zeros(12)}, limits=limits, cfg=cfg,
-                      pregrasp_path=np.stack([mid, target]), pregrasp_steps=10)
-    b = plan.boundaries
-    rows = plan.actions[b["pregrasp"]:b["close"]]
-    assert len(rows) == 10
-    np.testing.assert_allclose(rows[-1], target, atol=1e-6)
-    np.testing.assert_allclose(rows[:, hand], np.repeat(pre[None, hand], 10, 0), atol=1e-6)
-    # the path passes through the bend (nearest row within one step of it)
-    assert np.abs(rows[:, arm] - mid[arm]).max(1).min() < 0.05
