@@ -24,7 +24,10 @@ train:
   checkpoint_every: 1     # epochs
   keep_epoch_checkpoints: false
   resume: false           # continue from <out_dir>/checkpoints/last.pt
-  max_steps: null         # stop after this many optimizer steps (smoke runs)
+  max_steps: null         # stop after this many optimizer steps (smoke runs, or a fixed step budget)
+  lr_schedule: constant   # constant | cosine (linear warm-up, cosine decay to lr * min_lr_frac at the last step)
+  warmup_steps: 0
+  min_lr_frac: 0.1
   loader: memory          # memory: columns read once into RAM; lerobot: LeRobotDataset.__getitem__ per sample
   stats_point_frames: 256 # frames whose clouds give the point normalization statistics
   num_threads: auto       # torch CPU threads: auto = half the cores; null = torch's default

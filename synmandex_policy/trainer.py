@@ -57,7 +57,12 @@ class TrainConfig:
     keep_epoch_checkpoints: bool = False
     resume: bool = False
     max_steps: int | None = None
-    """stop after this many optimizer steps (smoke runs); None = all epochs"""
+    """stop after this many optimizer steps (smoke runs, or a fixed step budget); None = all epochs"""
+    lr_schedule: str = "constant"
+    """"constant" (Table 14 gives no schedule) or "cosine": linear warm-up over ``warmup_steps``, then a cosine
+    decay to ``lr * min_lr_frac`` at the run's last step (``max_steps``, else ``epochs`` x batches per epoch)"""
+    warmup_steps: int = 0
+    min_lr_frac: float = 0.1
     loader: str = "memory"
     """"memory": the policy's columns read once into RAM (:class:`InMemoryChunks`); "lerobot": per-sample
     ``LeRobotDataset.__getitem__`` (for datasets larger than RAM; ~20 ms per 2048-point sample here)"""
@@ -141,6 +146,26 @@ def _ranks_in_sync(model: nn.Module, d: _Dist, device: torch.device) -> bool | N
     return bool(all(torch.allclose(g, gathered[0], rtol=0, atol=1e-9) for g in gathered))
 
 
+LR_SCHEDULES = ("constant", "cosine")
+
+
+def lr_factor(step: int, total: int, schedule: str = "constant", warmup: int = 0, min_frac: float = 0.1) -> float:
+    """Multiplier of the base learning rate for optimizer step ``step`` (0-based) of a ``total``-step run.
+
+    ``constant``: 1 after the optional linear warm-up. ``cosine``: warm-up ``(step + 1) / warmup``, then
+    ``min_frac + (1 - min_frac) * (1 + cos(pi * p)) / 2`` with ``p`` going from 0 to 1 over the remaining steps
+    (reaching ``min_frac`` at the last step). Depends on ``step`` only, so a resumed run continues the curve."""
+    if schedule not in LR_SCHEDULES:
+        raise TrainingError(f"lr_schedule must be one of {LR_SCHEDULES}, got {schedule!r}")
+    if warmup > 0 and step < warmup:
+        return (step + 1) / warmup
+    if schedule == "constant":
+        return 1.0
+    span = max(total - 1 - warmup, 1)
+    p = min(max(step - warmup, 0) / span, 1.0)
+    return min_frac + (1.0 - min_frac) * 0.5 * (1.0 + math.cos(math.pi * p))
+
+
 def _to_device(batch: dict, device: torch.device) -> dict:
     return {k: v.to(device, non_blocking=True) for k, v in batch.items()}
 
@@ -205,6 +230,9 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
     logger = RunLogger(out, cfg.wandb_mode, cfg.wandb_project, {"policy": policy_cfg.to_dict(), "train": asdict(cfg)},
                        enabled=d.main)
     losses = LossLog(state["step_losses"], state["history"])
+    total_steps = (cfg.max_steps if cfg.max_steps is not None
+                   else cfg.epochs * len(loader))  # len(loader): batches per epoch on this rank
+    lr_factor(0, total_steps, cfg.lr_schedule, cfg.warmup_steps, cfg.min_lr_frac)  # validates the schedule name
     samples, t_train = 0, 0.0
     step, epoch = int(state["step"]), int(state["epoch"])
     stop = cfg.max_steps is not None and step >= cfg.max_steps
@@ -223,6 +251,8 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
             if not torch.isfinite(loss):
                 raise TrainingError(f"non-finite loss {float(loss.detach())} at epoch {epoch + 1}, step {step + 1}")
             optimizer.zero_grad(set_to_none=True)
+            for group in optimizer.param_groups:
+                group["lr"] = cfg.lr * lr_factor(step, total_steps, cfg.lr_schedule, cfg.warmup_steps, cfg.min_lr_frac)
             if scaler is not None:
                 scaler.scale(loss).backward()
                 scaler.unscale_(optimizer)
@@ -240,7 +270,8 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
             epoch_n += n
             epoch_l2 += figures["l2_rad"] * n
             losses.add_step(float(loss.detach()))
-            logger.log({"loss": float(loss.detach()), "grad_norm": float(grad_norm), **figures}, step)
+            logger.log({"loss": float(loss.detach()), "grad_norm": float(grad_norm),
+                        "lr": optimizer.param_groups[0]["lr"], **figures}, step)
             if cfg.max_steps is not None and step >= cfg.max_steps:
                 stop = True
                 break

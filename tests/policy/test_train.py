@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -13,7 +14,7 @@ import torch
 from synmandex_policy.checkpoint import load_policy, read_checkpoint
 from synmandex_policy.config import make_config
 from synmandex_policy.data import DatasetMismatchError, InMemoryChunks, collate, open_dataset
-from synmandex_policy.trainer import TrainConfig, TrainingError, train
+from synmandex_policy.trainer import TrainConfig, TrainingError, lr_factor, train
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -69,6 +70,30 @@ def test_max_steps_and_lerobot_loader(toy_dataset, tmp_path, tiny_policy):
     result = train(make_config("scene_only", **tiny_policy),
                    run_cfg(toy_dataset, tmp_path / "run", epochs=5, max_steps=3, loader="lerobot"))
     assert result.steps == 3 and result.epochs_done == 1
+
+
+def test_lr_factor_warmup_cosine_and_constant():
+    assert [lr_factor(s, 10, "constant") for s in (0, 5, 9)] == [1.0, 1.0, 1.0]
+    assert lr_factor(0, 10, "constant", warmup=4) == pytest.approx(0.25)
+    assert lr_factor(3, 10, "constant", warmup=4) == pytest.approx(1.0)
+    # cosine over steps 2..9 after a 2-step warm-up: 1 at the first decayed step, min_frac at the last
+    assert lr_factor(1, 10, "cosine", warmup=2, min_frac=0.1) == pytest.approx(1.0)
+    assert lr_factor(2, 10, "cosine", warmup=2, min_frac=0.1) == pytest.approx(1.0)
+    assert lr_factor(9, 10, "cosine", warmup=2, min_frac=0.1) == pytest.approx(0.1)
+    mid = lr_factor(5, 10, "cosine", warmup=2, min_frac=0.1)  # p = 3/7
+    assert mid == pytest.approx(0.1 + 0.9 * 0.5 * (1 + math.cos(math.pi * 3 / 7)))
+    decay = [lr_factor(s, 10, "cosine", warmup=2) for s in range(2, 10)]
+    assert all(a > b for a, b in zip(decay, decay[1:]))
+    with pytest.raises(TrainingError, match="lr_schedule"):
+        lr_factor(0, 10, "linear")
+
+
+def test_cosine_schedule_ends_at_min_lr(toy_dataset, tmp_path, tiny_policy):
+    result = train(make_config("pooled", **tiny_policy),
+                   run_cfg(toy_dataset, tmp_path / "run", epochs=5, max_steps=7, lr=2e-3, lr_schedule="cosine",
+                           warmup_steps=2, min_lr_frac=0.25))
+    groups = read_checkpoint(result.checkpoint)["optimizer"]["param_groups"]
+    assert result.steps == 7 and groups[0]["lr"] == pytest.approx(2e-3 * 0.25)
 
 
 def test_wrong_dataset_is_refused(dataset_factory, tmp_path, tiny_policy):
