@@ -20,6 +20,13 @@ two_hand: [paired, joint] # two-hand keyframe sources, in order: paired from one
                           # stabilizer, placing hand), and only a paired keyframe's hands were each refined and
                           # admitted as one-hand force-closure grasps; a jointly refined hand alone is unchecked
                           # (measured, heldout_random: 12 of 19 valid joint-keyframe handover trials dropped it at release)
+# the hand that ends up holding the object ALONE (handover receiver, in-grasp stabilizer: Protocol.holder) must
+# give force closure with its OWN contacts (synmandex_data/tasks/holder.py): a two-hand keyframe is admitted on
+# both hands' contacts together, and the holder of most valid joint keyframes dropped the object at release
+# (release_drop / contact_lost). enforce: failing keyframes are skipped before execution (counted in the funnel
+# as <protocol>_holder_rejected_<reason>); record: only written into each trial row; off. simulate: also the
+# SAPIEN floating-hand check of the holder alone (grasp/stability.py; stability: StabilityConfig overrides).
+holder_check: {mode: enforce, simulate: false, stability: {}}
 prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
 execute:
   object_xy: [0.0, 0.0]

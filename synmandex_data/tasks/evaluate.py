@@ -7,7 +7,10 @@ Per object (one job of :func:`synmandex_data.runner.run_objects`, resumable: ``<
    and refinement), IK at every table yaw (:meth:`.trials.ObjectTrials.solve`);
 2. trial keyframes: right-hand ones for ``pick_zone`` / ``pick_bin`` (the latter re-solved with the
    clutter as obstacles), two-hand pairs (:mod:`.pairing`) for the others; a trial is an EXECUTABLE
-   keyframe (IK valid, approach planned), at most ``trials_per_object`` per protocol, best Q1 first;
+   keyframe (IK valid, approach planned), at most ``trials_per_object`` per protocol, best Q1 first; for a
+   protocol whose last phase leaves ONE hand holding (``Protocol.holder``), a two-hand keyframe whose holding
+   hand alone does not give force closure (:mod:`.holder`, config ``holder_check``) is skipped before
+   execution and counted by reason;
 3. each trial: grasp-and-lift in the protocol's env from the table -> keyframe valid (Eq. 8 lift,
    two-hand possession where both hands grasp, transition reachable) -> the scripted transition from
    the possession state -> the env's success / first violated condition.
@@ -62,10 +65,14 @@ class TaskEvalJob:
     record: bool = False
     two_hand: list = field(default_factory=lambda: list(TWO_HAND_SOURCES))
     admitted_only: bool = True
+    holder_check: dict = field(default_factory=dict)
 
     def __post_init__(self):
+        from .holder import HolderCheckConfig
+
         for name in self.protocols:
             get_protocol(name)
+        HolderCheckConfig.from_dict(self.holder_check)  # validates it
         if not self.two_hand or set(self.two_hand) - set(TWO_HAND_SOURCES):
             raise TaskEvalError(f"two_hand must list sources of {TWO_HAND_SOURCES}, got {self.two_hand}")
         from synmandex_data.pipeline import GenerateJob
@@ -114,7 +121,7 @@ class TaskEvalJob:
                     grasps["left"] = self.grasps(asset, "left", seed)
                 if "joint" in self.two_hand:
                     grasps["both"] = self.grasps(asset, "both", seed)
-            runner = _Runner(self, trials, grasps, seed, Path(self.out_dir), asset.object_id)
+            runner = _Runner(self, trials, grasps, seed, Path(self.out_dir), asset.object_id, self.holder(asset))
             rows = runner.run(protos)
             funnel, episodes = runner.funnel, runner.episodes
         finally:
@@ -129,13 +136,22 @@ class TaskEvalJob:
         write_json(Path(self.out_dir) / "objects" / f"{asset.object_id}.json", out, indent=1)
         return {"trials": len(rows), "seconds": out["seconds"]}
 
+    def holder(self, asset):
+        """The per-hand closure check of ``asset``'s two-hand keyframes (:mod:`.holder`); None when off."""
+        from .holder import HolderCheck, HolderCheckConfig
+
+        cfg = HolderCheckConfig.from_dict(self.holder_check)
+        return None if cfg.mode == "off" else HolderCheck(asset, self.refine, cfg, self.device)
+
 
 class _Runner:
     """One object's trials over the protocols (see the module docstring)."""
 
     def __init__(self, job: TaskEvalJob, trials, grasps: dict[str, list[RefinedGrasp]], seed: int, out: Path,
-                 object_id: str):
+                 object_id: str, holder=None):
         self.job, self.trials, self.grasps, self.seed, self.out, self.object_id = job, trials, grasps, seed, out, object_id
+        self.holder = holder  # a .holder.HolderCheck, or None
+        self._verdicts: dict[tuple[int, str], Any] = {}
         self.funnel: dict[str, Any] = {f"{s}_grasps": len(g) for s, g in grasps.items()}
         self.funnel.update({f"{s}_static_admitted": sum(x.failure is None for x in g) for s, g in grasps.items()})
         self._solved: dict[str, Any] = {}
@@ -202,6 +218,9 @@ class _Runner:
             for idx, (kf, sol, metrics, kind) in enumerate(self.candidates(p, extra)):
                 if found >= self.job.trials_per_object:
                     break
+                verdict = self.holder_verdict(p, idx, kf)
+                if verdict is not None and verdict.failure and self.holder.cfg.mode == "enforce":
+                    continue
                 # two-hand plans and lifts are shared by the two-hand protocols (same keyframe, same scene)
                 if p.bimanual and idx in lifts:
                     plan, lift = lifts[idx]
@@ -215,9 +234,28 @@ class _Runner:
                         lifts[idx] = (plan, lift)
                 if plan is None:
                     continue
-                rows.append({**self.trial_row(p, found, kf, metrics, lift), "keyframe_kind": kind})
+                row = {**self.trial_row(p, found, kf, metrics, lift), "keyframe_kind": kind}
+                if verdict is not None:
+                    row["holder"] = verdict.to_dict()
+                rows.append(row)
                 found += 1
         return rows
+
+    def holder_verdict(self, p: Protocol, idx: int, kf):
+        """The holding hand's own closure (:mod:`.holder`) of two-hand candidate ``idx`` of protocol ``p``
+        (None: no check, or ``p`` has no single holder); counted in the funnel as ``<protocol>_holder_checked``
+        and ``<protocol>_holder_rejected_<reason>``."""
+        if self.holder is None or not p.bimanual or p.holder is None:
+            return None
+        key = (idx, p.holder)
+        if key not in self._verdicts:
+            self._verdicts[key] = self.holder.verdict(kf.grasp, p.holder)
+        verdict = self._verdicts[key]
+        self.funnel[f"{p.name}_holder_checked"] = self.funnel.get(f"{p.name}_holder_checked", 0) + 1
+        if verdict.failure:
+            k = f"{p.name}_holder_rejected_{verdict.failure}"
+            self.funnel[k] = self.funnel.get(k, 0) + 1
+        return verdict
 
     def trial_row(self, p: Protocol, k: int, kf, metrics: dict, lift) -> dict:
         row = {"protocol": p.name, "object_id": self.object_id, "trial": k, "yaw": float(kf.object_yaw),
@@ -261,9 +299,11 @@ class _Runner:
 # ----------------------------------------------------------------------------------------- pooling
 def summarize(out_dir: str | Path, protocols: list[str]) -> dict:
     """Pool ``<out_dir>/objects/*.json`` into per-protocol figures (see the module docstring)."""
-    rows = []
+    rows, funnels = [], []
     for path in sorted((Path(out_dir) / "objects").glob("*.json")):
-        rows += json.loads(path.read_text())["rows"]
+        obj = json.loads(path.read_text())
+        rows += obj["rows"]
+        funnels.append(obj.get("funnel", {}))
     table = {}
     for name in protocols:
         rs = [r for r in rows if r["protocol"] == name]
@@ -296,8 +336,34 @@ def summarize(out_dir: str | Path, protocols: list[str]) -> dict:
                                 if any("final_check" in r.get("info", {}) for r in rs) else None),
             "final_fc_pct": (100.0 * np.mean([bool(r.get("info", {}).get("final_fc", False)) for r in rs])
                              if any("final_fc" in r.get("info", {}) for r in rs) else None),
+            **holder_counts(name, rs, funnels),
         }
     return table
+
+
+def holder_counts(name: str, rows: list[dict], funnels: list[dict]) -> dict:
+    """The holder check's figures of protocol ``name`` (empty when it did not run): candidates checked
+    and rejected by reason (object funnels), and over the trial rows that carry a verdict the count whose
+    holder failed it (``record`` mode) with their first failures."""
+    checked = sum(int(f.get(f"{name}_holder_checked", 0)) for f in funnels)
+    if not checked:
+        return {}
+    prefix = f"{name}_holder_rejected_"
+    rejected: dict[str, int] = {}
+    for f in funnels:
+        for k, v in f.items():
+            if k.startswith(prefix):
+                rejected[k[len(prefix):]] = rejected.get(k[len(prefix):], 0) + int(v)
+    judged = [r for r in rows if "holder" in r]
+    failing = [r for r in judged if r["holder"]["failure"]]
+    by_failure: dict[str, int] = {}
+    for r in failing:
+        by_failure[r["failure"] or "none"] = by_failure.get(r["failure"] or "none", 0) + 1
+    return {"holder_checked": checked, "holder_rejected": rejected,
+            "holder_failing_trials": len(failing), "holder_failing_outcomes": by_failure,
+            "holder_passing_success_pct": (100.0 * np.mean([r["success"] for r in judged if not r["holder"]["failure"]])
+                                           if len(failing) < len(judged) else None),
+            "holder_failing_success_pct": 100.0 * np.mean([r["success"] for r in failing]) if failing else None}
 
 
 def summary_markdown(title: str, table: dict) -> str:
@@ -320,6 +386,13 @@ def summary_markdown(title: str, table: dict) -> str:
                          f"{t['final_fc_pct']:.1f} | {check} |")
     lines += ["", "Failure counts per protocol (first violated condition, or the keyframe stage that rejected it):", ""]
     lines += [f"- {name}: {json.dumps(t['failures'])}" for name, t in table.items()]
+    checked = {n: t for n, t in table.items() if t.get("holder_checked")}
+    if checked:
+        lines += ["", "Holding hand's own closure (candidates checked before execution; trial rows with a failing "
+                  "holder, their outcomes):", ""]
+        lines += [f"- {name}: checked {t['holder_checked']}, rejected {json.dumps(t['holder_rejected'])}; trials with a "
+                  f"failing holder {t['holder_failing_trials']} {json.dumps(t['holder_failing_outcomes'])}"
+                  for name, t in checked.items()]
     return "\n".join(lines) + "\n"
 
 
@@ -333,7 +406,8 @@ def _job(c: dict) -> TaskEvalJob:
                        retarget=dict(c.get("retarget") or {}), device=str(c.get("device", "cpu")),
                        save_episodes=int(c.get("save_episodes", 1)), record=bool(c.get("record", False)),
                        two_hand=[str(x) for x in c.get("two_hand", TWO_HAND_SOURCES)],
-                       admitted_only=bool(c.get("admitted_only", True)))
+                       admitted_only=bool(c.get("admitted_only", True)),
+                       holder_check=dict(c.get("holder_check") or {}))
 
 
 def run_task_eval(c: dict) -> dict:

@@ -1,0 +1,143 @@
+"""Per-hand closure of the hand that must hold a two-hand keyframe's object alone (issue 12).
+
+Every two-hand protocol with a :attr:`~.protocols.Protocol.holder` (the handover receiver, the in-grasp
+stabilizer) ends with that ONE hand holding the object. A jointly refined keyframe was admitted on the
+force closure of both hands' contacts together, which says nothing about either hand alone (measured:
+the holder of most valid joint keyframes dropped the object at release, ``release_drop`` / ``contact_lost``).
+The check, done on the keyframe before any simulation:
+
+1. **static** -- the L1 Ferrari-Canny Q1 of the holder's OWN active pads, computed exactly as the refinement
+   scores a one-hand grasp (:func:`synmandex_data.grasp.optimizer.candidate_metrics` with that hand's model
+   only, the refine config's SDF and metric settings, object frame, torques about the centre of mass scaled
+   by the object radius), must be > 0 (force closure); else ``holder_no_force_closure``;
+2. **simulated** (optional, ``simulate``) -- the SAPIEN floating-hand check
+   (:func:`synmandex_data.grasp.stability.floating_stability`) of the holder alone at its keyframe pose:
+   the object, gravity off, pushed at ``accel`` m/s^2 along +-x, +-y, +-z of the object frame, must move
+   less than ``slip_threshold`` m in the palm frame; else ``holder_floating_unstable``.
+
+A paired keyframe's hands were each refined as one-hand grasps, so its holder's Q1 here is that one-hand
+grasp's own Q1; a jointly refined one gets its first per-hand verdict here.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+from synmandex_data.records import RefinedGrasp, RobotSeed
+
+NO_FORCE_CLOSURE = "holder_no_force_closure"
+FLOATING_UNSTABLE = "holder_floating_unstable"
+MODES = ("off", "record", "enforce")
+
+
+class HolderCheckError(ValueError):
+    """Bad holder-check config, or a keyframe without the holding hand."""
+
+
+@dataclass
+class HolderCheckConfig:
+    """Config ``holder_check``. ``mode``: ``enforce`` rejects failing keyframes before execution,
+    ``record`` only writes the verdict into each trial row, ``off`` skips the check. ``simulate``: also
+    the SAPIEN floating-hand check; ``stability``: :class:`~synmandex_data.grasp.stability.StabilityConfig`
+    overrides (SI units)."""
+
+    mode: str = "enforce"
+    simulate: bool = False
+    stability: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_dict(cls, values: dict | None) -> "HolderCheckConfig":
+        values = dict(values or {})
+        unknown = set(values) - {f.name for f in fields(cls)}
+        if unknown:
+            raise HolderCheckError(f"unknown holder_check keys {sorted(unknown)}")
+        cfg = cls(**values)
+        if cfg.mode not in MODES:
+            raise HolderCheckError(f"holder_check.mode must be one of {MODES}, got {cfg.mode!r}")
+        return cfg
+
+
+@dataclass
+class HolderVerdict:
+    """The holding hand's own closure: Q1 (dimensionless, the refinement's torque scale), force closure,
+    active contact regions, and (simulated check only) stability and the per-direction slips (m)."""
+
+    side: str
+    q1: float
+    force_closure: bool
+    n_contact_regions: int
+    stable: bool | None = None
+    slips: list[float] | None = None
+
+    @property
+    def failure(self) -> str | None:
+        """The first failed check's name, None when the hand holds the object alone."""
+        if not self.force_closure:
+            return NO_FORCE_CLOSURE
+        if self.stable is False:
+            return FLOATING_UNSTABLE
+        return None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**asdict(self), "failure": self.failure}
+
+
+def one_hand(grasp: RefinedGrasp, side: str) -> RefinedGrasp:
+    """The ``side`` hand of ``grasp`` alone (object frame), as a one-hand RefinedGrasp."""
+    poses = [p for p in grasp.poses if p.side == side]
+    if not poses:
+        raise HolderCheckError(f"the keyframe has no {side} hand (sides: {[p.side for p in grasp.poses]})")
+    return RefinedGrasp(poses, None, None, grasp.provenance, {})
+
+
+class HolderCheck:
+    """The check of one object (``asset``: an ObjectAsset); ``refine``: the plain refine config the
+    keyframes were refined with (its SDF / metric settings are reused)."""
+
+    def __init__(self, asset, refine: dict, cfg: HolderCheckConfig | None = None, device: str = "cpu"):
+        from synmandex_data.grasp.refine import RefineConfig
+
+        self.asset, self.device = asset, device
+        self.cfg = cfg or HolderCheckConfig()
+        self.refine = RefineConfig.from_dict({**dict(refine or {}), "hands": ["xhand_right"]})
+        self._geometry = None
+
+    @property
+    def geometry(self):
+        """The refinement's ObjectGeometry of the asset (SDF, centre, torque scale), built once."""
+        if self._geometry is None:
+            from synmandex_data.grasp.refine import object_geometry
+
+            self._geometry = object_geometry(self.asset, self.refine, self.device)
+        return self._geometry
+
+    def hand_metrics(self, grasps: list[RefinedGrasp], side: str) -> list:
+        """``GraspMetrics`` of the ``side`` hand of each grasp ALONE (one batched evaluation)."""
+        from synmandex_data.grasp.init import seeds_to_tensors
+        from synmandex_data.grasp.optimizer import candidate_metrics
+        from synmandex_data.grasp.refine import cached_hand_models
+
+        if not grasps:
+            return []
+        hands = [one_hand(g, side) for g in grasps]
+        name = hands[0].poses[0].hand or f"xhand_{side}"
+        models = cached_hand_models((name,), self.device)
+        roots_joints = seeds_to_tensors([RobotSeed(h.poses, h.provenance) for h in hands], models)
+        roots = {s: rj[0] for s, rj in roots_joints.items()}
+        joints = {s: rj[1] for s, rj in roots_joints.items()}
+        return candidate_metrics(self.geometry, models, roots, joints, self.refine.metrics)
+
+    def floating(self, grasp: RefinedGrasp, side: str):
+        """The SAPIEN floating-hand report of the ``side`` hand of ``grasp`` alone."""
+        from synmandex_data.grasp.stability import StabilityConfig, floating_stability
+
+        return floating_stability(one_hand(grasp, side), self.asset, StabilityConfig(**self.cfg.stability))
+
+    def verdict(self, grasp: RefinedGrasp, side: str) -> HolderVerdict:
+        """Static closure of the ``side`` hand alone, then (``simulate``, only if static passed) SAPIEN."""
+        m = self.hand_metrics([grasp], side)[0]
+        out = HolderVerdict(side, float(m.q1), bool(m.force_closure), int(m.n_contact_regions))
+        if self.cfg.simulate and out.force_closure:
+            report = self.floating(grasp, side)
+            out.stable, out.slips = bool(report.stable), [float(s) for s in report.slips]
+        return out

@@ -1,0 +1,118 @@
+"""The holding hand's own closure check of two-hand keyframes (synmandex_data/tasks/holder.py), on real
+refined grasps of mug_000 (one-hand and jointly refined, a small budget), the real metric and SAPIEN."""
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from synmandex_data.cli import load_config
+from synmandex_data.grasp.metrics import ferrari_canny_q1
+from synmandex_data.tasks.holder import (FLOATING_UNSTABLE, NO_FORCE_CLOSURE, HolderCheck, HolderCheckConfig,
+                                         HolderCheckError, HolderVerdict, one_hand)
+from synmandex_data.tasks.pairing import pair_grasp
+
+
+@pytest.fixture(scope="module")
+def refined():
+    from synmandex_data.grasp.refine import RefineConfig, cached_hand_models, refine_object
+    from synmandex_envs.objects.source import load_object
+
+    refine = OmegaConf.to_container(load_config("task-eval", []), resolve=True)["refine"]
+    refine["optimizer"] = {**refine.get("optimizer", {}), "steps": 200}
+    asset = load_object("mug_000")
+    out = {}
+    for key, hands in {"left": ["xhand_left"], "right": ["xhand_right"], "both": ["xhand_left", "xhand_right"]}.items():
+        cfg = RefineConfig.from_dict({**refine, "hands": hands, "n_seeds": 8})
+        out[key] = refine_object(asset, cached_hand_models(tuple(hands), "cpu"), cfg, "cpu", rng_seed=0).grasps
+    return asset, refine, out
+
+
+def _fc(grasps, want: bool):
+    hit = [g for g in grasps if g.metrics.force_closure == want and g.metrics.q1 != 0.0]
+    if not hit:
+        pytest.skip(f"no {'FC' if want else 'non-FC'} grasp in this small refinement")
+    return hit[0]
+
+
+def test_holder_of_a_paired_keyframe_scores_as_its_own_one_hand_grasp(refined):
+    asset, refine, g = refined
+    check = HolderCheck(asset, refine, HolderCheckConfig(mode="enforce"))
+    for side in ("left", "right"):
+        mine = check.hand_metrics(g[side], side)
+        # the stored pose (position + quaternion, float64) of the optimizer's float32 root moves pads by ~1e-7 m
+        assert np.allclose([m.q1 for m in mine], [x.metrics.q1 for x in g[side]], atol=1e-4)
+        assert [m.force_closure for m in mine] == [x.metrics.force_closure for x in g[side]]
+        assert [m.n_contact_regions for m in mine] == [x.metrics.n_contact_regions for x in g[side]]
+
+
+def test_verdict_judges_the_named_hand_only(refined):
+    asset, refine, g = refined
+    left_ok, right_bad = _fc(g["left"], True), _fc(g["right"], False)
+    pair = pair_grasp(left_ok, right_bad, 0, 0)
+    check = HolderCheck(asset, refine)
+    v_left, v_right = check.verdict(pair, "left"), check.verdict(pair, "right")
+    assert v_left.failure is None and v_left.force_closure and np.isclose(v_left.q1, left_ok.metrics.q1, atol=1e-4)
+    assert v_right.failure == NO_FORCE_CLOSURE and v_right.q1 <= 0.0
+    assert json.loads(json.dumps(v_right.to_dict()))["failure"] == NO_FORCE_CLOSURE
+
+
+def test_a_hand_alone_never_closes_more_than_both_hands_together(refined):
+    """The union of both hands' cone wrenches contains each hand's: Q1(one hand) <= Q1(both), and a joint
+    keyframe admitted on both hands can still fail for one of them."""
+    asset, refine, g = refined
+    check = HolderCheck(asset, refine)
+    left, right = check.hand_metrics(g["both"], "left"), check.hand_metrics(g["both"], "right")
+    for joint, ml, mr in zip(g["both"], left, right):
+        assert max(ml.q1, mr.q1) <= joint.metrics.q1 + 1e-4
+    assert all(np.isfinite(m.q1) for m in left + right)
+
+
+def test_floating_check_of_the_holder_alone(refined):
+    """SAPIEN: the holder is judged at its own pose; the same hand 10 cm off the object cannot hold it."""
+    asset, refine, g = refined
+    left_ok, right_any = _fc(g["left"], True), g["right"][0]
+    check = HolderCheck(asset, refine, HolderCheckConfig(simulate=True))
+    v = check.verdict(pair_grasp(left_ok, right_any, 0, 0), "left")
+    assert v.stable is not None and len(v.slips) == 6 and all(np.isfinite(v.slips))
+    away = dataclasses.replace(left_ok.poses[0], position=left_ok.poses[0].position + np.array([0.0, 0.0, 0.10]))
+    far = dataclasses.replace(left_ok, poses=[away])
+    report = check.floating(pair_grasp(far, right_any, 0, 0), "left")
+    assert not report.stable and max(report.slips) > 0.02
+    assert HolderVerdict("left", 0.1, True, 3, stable=False).failure == FLOATING_UNSTABLE
+
+
+def test_one_hand_and_config_errors(refined):
+    _, _, g = refined
+    assert [p.side for p in one_hand(g["both"][0], "right").poses] == ["right"]
+    with pytest.raises(HolderCheckError):
+        one_hand(g["left"][0], "right")
+    with pytest.raises(HolderCheckError):
+        HolderCheckConfig.from_dict({"mode": "sometimes"})
+    with pytest.raises(HolderCheckError):
+        HolderCheckConfig.from_dict({"simulat": True})
+
+
+def test_summary_counts_holder_rejections_and_failing_trials(tmp_path):
+    from synmandex_data.tasks.evaluate import summarize, summary_markdown
+
+    base = {"protocol": "handover_l2r", "keyframe_valid": True, "hand_fc": {"both": True}}
+    rows = [{**base, "object_id": "a", "success": True, "failure": "none",
+             "holder": {"failure": None}},
+            {**base, "object_id": "a", "success": False, "failure": "release_drop",
+             "holder": {"failure": NO_FORCE_CLOSURE}},
+            {**base, "object_id": "b", "success": False, "failure": "release_drop",
+             "holder": {"failure": NO_FORCE_CLOSURE}}]
+    (tmp_path / "objects").mkdir()
+    for oid, funnel in (("a", {"handover_l2r_holder_checked": 3, f"handover_l2r_holder_rejected_{NO_FORCE_CLOSURE}": 1}),
+                        ("b", {"handover_l2r_holder_checked": 1, f"handover_l2r_holder_rejected_{NO_FORCE_CLOSURE}": 1})):
+        (tmp_path / "objects" / f"{oid}.json").write_text(json.dumps(
+            {"rows": [r for r in rows if r["object_id"] == oid], "funnel": funnel}))
+    t = summarize(tmp_path, ["handover_l2r"])["handover_l2r"]
+    assert t["holder_checked"] == 4 and t["holder_rejected"] == {NO_FORCE_CLOSURE: 2}
+    assert t["holder_failing_trials"] == 2 and t["holder_failing_outcomes"] == {"release_drop": 2}
+    assert t["holder_passing_success_pct"] == 100.0 and t["holder_failing_success_pct"] == 0.0
+    assert "checked 4, rejected" in summary_markdown("x", {"handover_l2r": t})
