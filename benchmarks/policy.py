@@ -3,7 +3,8 @@
     python benchmarks/policy.py [--policy pointnet] [--points 2048] [--device cpu|cuda] [--threads N]
                                 [--train-batch 32] [--train-steps 5] [--reps 20]
     python benchmarks/policy.py --overfit DATASET [--policy pointnet] [--frames 128] [--steps 400]
-                                [--train-batch 32] [--lr 1e-3] [--set key=value ...]
+                                [--train-batch 32] [--lr 1e-3] [--lr-schedule cosine --warmup 20]
+                                [--set key=value ...]
 
 ``--overfit``: trains on ``--frames`` frames of a dataset (evenly spaced) and prints the teacher-forced L2
 (36-D norm, rad, per chunk step, TN mode) on exactly those frames every 50 steps, next to two baselines:
@@ -83,7 +84,7 @@ def bench_fps(n: int, npoint: int, device: str, reps: int) -> None:
 def overfit(args) -> int:
     """Fit ``args.frames`` dataset frames; print teacher-forced L2 (rad) every 50 steps."""
     from synmandex_policy.data import InMemoryChunks, collate, open_dataset
-    from synmandex_policy.trainer import TrainConfig, build_policy
+    from synmandex_policy.trainer import TrainConfig, build_policy, lr_factor
 
     torch.manual_seed(0)
     rng = np.random.default_rng(0)
@@ -100,12 +101,15 @@ def overfit(args) -> int:
         return float(torch.linalg.norm(pred - full["action"], dim=-1)[valid].mean())
 
     hold = full["observation.state"].unsqueeze(1).expand_as(full["action"])
-    print(f"overfit {args.policy} {overrides} on {len(idx)} frames of {args.overfit}: lr {args.lr}, batch "
+    print(f"overfit {args.policy} {overrides} on {len(idx)} frames of {args.overfit}: lr {args.lr} "
+          f"({args.lr_schedule}, warm-up {args.warmup}), batch "
           f"{args.train_batch}; baselines: hold state {l2(hold):.3f} rad, mean action "
           f"{l2(policy.normalizer.action_mean.expand_as(full['action'])):.3f} rad", flush=True)
     opt = torch.optim.AdamW(policy.parameters(), lr=args.lr, weight_decay=1e-4)
     t0 = time.perf_counter()
     for step in range(1, args.steps + 1):
+        for group in opt.param_groups:
+            group["lr"] = args.lr * lr_factor(step - 1, args.steps, args.lr_schedule, args.warmup)
         policy.train()
         loss, _ = policy.loss(collate([mem[int(j)] for j in rng.choice(idx, args.train_batch)]))
         opt.zero_grad(set_to_none=True)
@@ -132,6 +136,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--frames", type=int, default=128)
     p.add_argument("--steps", type=int, default=400)
     p.add_argument("--lr", type=float, default=1e-3)
+    p.add_argument("--lr-schedule", default="constant", choices=["constant", "cosine"],
+                   help="overfit: the trainer's schedule (cosine decays to 0.1 lr at the last step)")
+    p.add_argument("--warmup", type=int, default=0, help="overfit: linear warm-up steps")
     p.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE", help="policy config overrides")
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
