@@ -48,8 +48,18 @@ class GenerateJob:
     prior: dict = field(default_factory=dict)
     retarget: dict = field(default_factory=dict)
     device: str = "cpu"
+    pairing: dict = field(default_factory=dict)
+    """:class:`~synmandex_data.execute.pairs.PairingConfig` of a two-hand run (``mode: joint`` default)"""
 
     def __post_init__(self):
+        from synmandex_data.execute.pairs import PairingConfig, PairingError
+
+        try:
+            self._pairing = PairingConfig.from_dict(self.pairing)
+        except PairingError as err:
+            raise GenerateError(str(err)) from err
+        if self._pairing.mode == "arm_aware" and not self.bimanual:
+            raise GenerateError(f"pairing.mode=arm_aware needs hands=[xhand_left,xhand_right], got {self.hands}")
         if self.source not in SOURCES:
             raise GenerateError(f"source must be one of {SOURCES}, got {self.source!r}")
         if self.source in ("human_prior", "retarget_only") and not Path(str(self.prior.get("checkpoint", ""))).is_file():
@@ -57,17 +67,24 @@ class GenerateJob:
                                 f"prior.checkpoint={self.prior.get('checkpoint')!r} is not a file (train one with "
                                 f"`python -m synmandex_data corpus` and `python -m synmandex_data train-prior`)")
 
+    @property
+    def bimanual(self) -> bool:
+        return len({h.split("_")[-1] for h in self.hands}) == 2
+
     def __call__(self, ref, seed: int) -> dict:
         from synmandex_data.dataset import shard_path, write_shard
+        from synmandex_data.execute.stage import ExecuteConfig
 
         t0 = time.perf_counter()
         asset = ref.load()
-        grasps, timings = self._grasps(asset, seed)
-        from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
-
         ecfg = ExecuteConfig.from_dict(self.execute)
-        episodes, rows, ex_t = execute_object(asset, grasps, ecfg, object_dir=ref.object_dir, seed=seed,
-                                              device=self.device, source=self.source)
+        kw = dict(object_dir=ref.object_dir, seed=seed, device=self.device, source=self.source)
+        if self._pairing.mode == "arm_aware":
+            (left, right), timings = self._side_grasps(asset, seed)
+            episodes, rows, ex_t = execute_paired(asset, left, right, ecfg, self._pairing, **kw)
+        else:
+            grasps, timings = self._grasps(asset, seed)
+            episodes, rows, ex_t = execute_object(asset, grasps, ecfg, **kw)
         timings.update(ex_t)
         rejected = [r for r in rows if r.get("failure")]
         extra = {"object_id": asset.object_id, "candidates": rows, "timings": timings,
@@ -95,11 +112,24 @@ class GenerateJob:
             grasps = refine_object(asset, models, rcfg, self.device, seeds=seeds, rng_seed=seed).grasps
         return grasps, {"seed_s": t_seed, "refine_s": time.perf_counter() - t0}
 
+    def _side_grasps(self, asset, seed: int) -> tuple[tuple[list[RefinedGrasp], list[RefinedGrasp]], dict]:
+        """pairing.mode=arm_aware: ``n_seeds`` one-hand grasps of the left hand (RNG seed ``seed``)
+        and of the right hand (``seed + 1``), each side seeded and refined as a unimanual run."""
+        from dataclasses import replace
+
+        out, timings = [], {}
+        for k, side in enumerate(("left", "right")):
+            hand = next(h for h in self.hands if h.split("_")[-1] == side)
+            grasps, t = replace(self, hands=[hand], pairing={})._grasps(asset, seed + k)
+            out.append(grasps)
+            for key, v in t.items():
+                timings[key] = timings.get(key, 0.0) + v
+        return (out[0], out[1]), timings
+
     def _retarget(self, records, seed: int, source: str):
         from synmandex_data.retarget.commands import RetargetConfig, retarget_models, retarget_object
 
-        bimanual = len({h.split("_")[-1] for h in self.hands}) == 2
-        rcfg = RetargetConfig.from_dict({**self.retarget, "hands": list(self.hands), "bimanual": bimanual,
+        rcfg = RetargetConfig.from_dict({**self.retarget, "hands": list(self.hands), "bimanual": self.bimanual,
                                          "source": source})
         return retarget_object(records, retarget_models(rcfg), rcfg, seed)[: int(self.n_seeds)]
 
@@ -135,6 +165,53 @@ def paired_samples(prior, asset, base: dict, seed: int) -> list:
     left = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": "left"}), seed)
     right = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": "right"}), seed + 1)
     return [replace(r, pair_id=i) for i, (a, b) in enumerate(zip(left, right)) for r in (a, b)]
+
+
+def execute_paired(asset, left: list[RefinedGrasp], right: list[RefinedGrasp], cfg, pcfg, *, object_dir,
+                   seed: int, device: str, source: str):
+    """pairing.mode=arm_aware: pair the statically admitted one-hand grasps (at most ``max_rollouts``
+    per side, best Q1 first) where both arms reach (:func:`synmandex_data.execute.pairs.pair_and_solve`)
+    and execute every IK-valid pair. Returns (episodes, candidate rows, timings); the rows are one per
+    one-hand grasp (``side``, ``paired_with``): a hand counts as IK valid / lifted / held when its pair
+    is, so the funnel counts hands and each admitted episode counts twice in it."""
+    from synmandex_data.execute.pairs import pair_and_solve
+    from synmandex_data.execute.stage import ExecutedCandidate, ObjectExecutor, select_for_execution
+
+    chosen = {"left": select_for_execution(left, cfg.max_rollouts), "right": select_for_execution(right, cfg.max_rollouts)}
+    grasps = {"left": left, "right": right}
+    timings = {"ik_s": 0.0, "execute_s": 0.0}
+    per_hand: dict[tuple[str, int], tuple] = {}
+    episodes = []
+    if chosen["left"] or chosen["right"]:
+        executor = ObjectExecutor(asset, cfg, object_dir=object_dir, device=device)
+        try:
+            t0 = time.perf_counter()
+            pairs, unpaired = pair_and_solve(executor, [left[i] for i in chosen["left"]],
+                                             [right[i] for i in chosen["right"]], pcfg, seed)
+            timings["ik_s"] = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            for p in pairs:
+                il, ir = chosen["left"][p.left], chosen["right"][p.right]
+                ex = executor.execute(p.grasp, p.keyframe, p.sol, seed)
+                per_hand[("left", il)], per_hand[("right", ir)] = (ex, ir), (ex, il)
+                if ex.rollout is not None and ex.rollout.admitted and cfg.record:
+                    episodes.append(_episode(asset, p.grasp, ex, source))
+            timings["execute_s"] = time.perf_counter() - t0
+        finally:
+            executor.close()
+        for (side, k), (why, res) in unpaired.items():
+            i = chosen[side][k]
+            if res is None:
+                per_hand[(side, i)] = (ExecutedCandidate(grasps[side][i], None, None, why, "pairing"), None)
+            else:
+                other = chosen["right"][res.right] if side == "left" else chosen["left"][res.left]
+                per_hand[(side, i)] = (ExecutedCandidate(res.grasp, res.keyframe, res.sol, why, "ik"), other)
+    rows = []
+    for side in ("left", "right"):
+        for i, g in enumerate(grasps[side]):
+            ex, other = per_hand.get((side, i), (None, None))
+            rows.append({**_row(g, ex), "side": side, "paired_with": other})
+    return episodes, rows, timings
 
 
 def score_unrefined(asset, models, rcfg, device, seeds) -> list[RefinedGrasp]:
@@ -189,9 +266,10 @@ def _row(grasp: RefinedGrasp, executed=None) -> dict:
             row["object_yaw"] = executed.keyframe.object_yaw
             row["wrist_reachable_yaws"] = executed.keyframe.extras.get("wrist_reachable_yaws")
         sol = executed.ik
-        row["ik"] = _finite({"wrist_pos_err": sol.wrist_pos_err, "wrist_rot_err": sol.wrist_rot_err,
-                             "keypoint_err": sol.keypoint_err, "seconds": sol.seconds})
-        if executed.stage in ("ik", "pregrasp_or_lift_ik", "approach_plan"):
+        if sol is not None:  # None: an arm-aware pairing found no partner for this hand (stage "pairing")
+            row["ik"] = _finite({"wrist_pos_err": sol.wrist_pos_err, "wrist_rot_err": sol.wrist_rot_err,
+                                 "keypoint_err": sol.keypoint_err, "seconds": sol.seconds})
+        if executed.stage in ("ik", "pregrasp_or_lift_ik", "approach_plan", "pairing"):
             row["ik_failure"] = executed.failure.value
         elif executed.rollout is not None:
             row.update(rollout_failure=None if executed.failure is None else executed.failure.value,
@@ -261,7 +339,7 @@ def _job(c: dict) -> GenerateJob:
     return GenerateJob(out_dir=str(c["out_dir"]), source=str(c["source"]), hands=[str(h) for h in c["hands"]],
                        n_seeds=int(c["n_seeds"]), refine=dict(c.get("refine") or {}), execute=dict(c.get("execute") or {}),
                        prior=dict(c.get("prior") or {}), retarget=dict(c.get("retarget") or {}),
-                       device=str(c.get("device", "cpu")))
+                       device=str(c.get("device", "cpu")), pairing=dict(c.get("pairing") or {}))
 
 
 def run_generate(c: dict) -> dict:

@@ -32,6 +32,13 @@ execute:
            approach_hand_clearance: 0.01, pregrasp_offset_max: 0.12, pregrasp_offset_step: 0.03}
   appearance: false       # Table 13 per-episode object HSV / table RGB / roughness randomization (visual only: the synthetic cloud ignores it)
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
+pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
+  mode: joint             # joint: n_seeds bimanual seeds refined together (inter-hand term on; the paper's protocol) |
+                          # arm_aware: n_seeds left + n_seeds right one-hand grasps, paired where BOTH arms reach them
+                          # (closed-form branches per yaw, merged-configuration collision + hand clearance, then two-hand IK)
+  branches: 2             # closed-form UR5e branches per grasp and yaw tried in the pre-pairing (nearest home first)
+  rounds: 2               # matching rounds (hands of pairs that IK rejects are matched again)
+  hand_margin: 0.005      # m, least clearance between the two hands' collision spheres
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes

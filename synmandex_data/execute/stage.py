@@ -159,17 +159,22 @@ class ObjectExecutor:
         self.runner.close()
 
     # ------------------------------------------------------------------ IK over grasps x yaws
-    def solve_keyframes(self, grasps: list[RefinedGrasp], seed: int) -> list[tuple[Keyframe, Any]]:
+    def solve_keyframes(self, grasps: list[RefinedGrasp], seed: int,
+                        orders: list[list[float]] | None = None) -> list[tuple[Keyframe, Any]]:
         """Per grasp: (keyframe, IK solution) at the first of its ``ik_yaws`` most promising table
-        yaws (:func:`.keyframes.yaw_order` over ``yaws``) with a valid solution, else the last tried.
-        Round k solves, in one batch, the k-th yaw of every grasp still unsolved."""
+        yaws (:func:`.keyframes.yaw_order` over ``yaws``, or the given per-grasp ``orders`` (rad))
+        with a valid solution, else the last tried. Round k solves, in one batch, the k-th yaw of
+        every grasp still unsolved."""
         from .ik import HandTarget, solve_ik_batch
 
         rest = self.asset.rest_pose
-        orders, reachable = [], []
-        for g in grasps:
-            orders.append(self.yaw_order(g, seed)[: self.cfg.ik_yaws])
-            reachable.append(self.last_reachable_yaws)
+        reachable = [None] * len(grasps)
+        if orders is None:
+            orders = []
+            for i, g in enumerate(grasps):
+                orders.append(self.yaw_order(g, seed))
+                reachable[i] = self.last_reachable_yaws
+        orders = [list(o)[: self.cfg.ik_yaws] for o in orders]
         out: list[tuple[Keyframe, Any] | None] = [None] * len(grasps)
         todo = list(range(len(grasps)))
         for k in range(int(self.cfg.ik_yaws)):
@@ -186,22 +191,22 @@ class ObjectExecutor:
             for i, kf, sol in zip(todo, kfs, sols):
                 if out[i] is not None:
                     sol.seconds += out[i][1].seconds  # IK time of this grasp over all yaws tried
-                kf.extras["wrist_reachable_yaws"] = reachable[i]
+                if reachable[i] is not None:
+                    kf.extras["wrist_reachable_yaws"] = reachable[i]
                 out[i] = (kf, sol)
             todo = [i for i, sol in zip(todo, sols) if sol.failure is not None]
         return out
 
-    def yaw_order(self, grasp: RefinedGrasp, seed: int) -> list[float]:
-        """The table yaws of ``cfg.yaws`` ordered by an exact wrist-reachability prefilter: per yaw
-        and hand, the closed-form UR5e IK branches (:mod:`.ur5e_analytic`) inside the joint limits
-        whose configuration (hand at the grasp, other arm home) passes the sphere collision check;
-        yaws where every hand has such a branch come first, then by how far (rad, max over joints)
-        the nearest such branch is from home. IK then decides on the first ``ik_yaws``."""
+    def wrist_branches(self, grasp: RefinedGrasp, seed: int) -> tuple[list[Keyframe], dict[str, tuple]]:
+        """The grasp's keyframes at every yaw of ``cfg.yaws`` and, per hand side, its closed-form UR5e
+        branches (:mod:`.ur5e_analytic`): ``q`` (Y, 8, 6) rad and ``ok`` (Y, 8), True where the branch
+        is inside the joint limits and its configuration (hand at the grasp, other arm home) passes
+        the sphere collision check against the object at that yaw (IK margins)."""
         from . import ur5e_analytic
 
         rest = self.asset.rest_pose
         kfs = [make_keyframe(grasp, rest.position, rest.quaternion, self.cfg.object_xy, y) for y in self.cfg.yaws]
-        worst = np.zeros(len(kfs))
+        out = {}
         for side in kfs[0].hands:
             if side not in self._geometry:
                 self._geometry[side] = ur5e_analytic.UR5eGeometry.from_spec(side)
@@ -213,9 +218,23 @@ class ObjectExecutor:
             ok = valid.copy()
             for k, kf in enumerate(kfs):  # the object moves with the yaw: one collision batch per yaw
                 if ok[k].any():
-                    pts = world_points(self.asset, kf.world_from_object, min(self.cfg.object_points, 128), seed)
-                    ok[k] &= self.collision.is_collision_free(full[k], pts, self.ik_cfg.margins)
-            dist = np.where(ok, np.abs(q - self.home[arm]).max(-1), np.inf).min(1)
+                    ok[k] &= self.collision.is_collision_free(full[k], self.check_points(kf, seed), self.ik_cfg.margins)
+            out[side] = (q, ok)
+        return kfs, out
+
+    def check_points(self, kf: Keyframe, seed: int) -> np.ndarray:
+        """The (<= 128, 3) world object points of the closed-form prefilters' collision checks."""
+        return world_points(self.asset, kf.world_from_object, min(self.cfg.object_points, 128), seed)
+
+    def yaw_order(self, grasp: RefinedGrasp, seed: int) -> list[float]:
+        """The table yaws of ``cfg.yaws`` ordered by an exact wrist-reachability prefilter
+        (:meth:`wrist_branches`): yaws where every hand has a collision-free closed-form branch come
+        first, then by how far (rad, max over joints) the nearest such branch is from home. IK then
+        decides on the first ``ik_yaws``."""
+        kfs, branches = self.wrist_branches(grasp, seed)
+        worst = np.zeros(len(kfs))
+        for side, (q, ok) in branches.items():
+            dist = np.where(ok, np.abs(q - self.home[hand_slices(side)[0]]).max(-1), np.inf).min(1)
             worst = np.maximum(worst, dist)
         order = sorted(range(len(kfs)), key=lambda k: (worst[k], k))
         self.last_reachable_yaws = int(np.isfinite(worst).sum())

@@ -1,0 +1,190 @@
+"""Arm-aware two-hand keyframes for the generator: one-hand grasps of each side paired where BOTH arms reach.
+
+A jointly refined bimanual grasp (``pairing.mode=joint``) knows nothing of the two UR5e arms: its
+hands sit on arbitrary sides of the object and, at the table yaws where each wrist alone is
+reachable, the two arms usually overlap or dip into the table (docs/generate_heldout_summary.md, runs
+B / E / I). ``pairing.mode=arm_aware`` instead refines ``n_seeds`` left and ``n_seeds`` right one-hand
+grasps and pairs them here, per object:
+
+1. per grasp and table yaw of ``execute.yaws``: the closed-form UR5e branches of its own arm that pass
+   the sphere collision check with the other arm at home (:meth:`.stage.ObjectExecutor.wrist_branches`),
+   the ``branches`` nearest home kept;
+2. pre-pairing: per yaw, every (left grasp, right grasp) combination of those branches is merged
+   (:func:`synmandex_data.tasks.pairing.merge_configurations`) and kept when the merged configuration
+   passes the full collision check (left-right arms, self, table, arm-object under the IK margins) and
+   the two hands keep ``hand_margin`` m apart (:func:`synmandex_data.tasks.pairing.hand_clearance`);
+3. greedy matching, best summed Q1 first, each grasp in at most one pair; a pair's yaws ordered by the
+   farthest-from-home joint (rad) of its best compatible branch combination;
+4. the paired keyframes (:func:`synmandex_data.tasks.pairing.pair_grasp`) go through the generator's
+   own two-hand IK (:meth:`.stage.ObjectExecutor.solve_keyframes`, both arms at once, left-right
+   collision term on) on their first ``execute.ik_yaws`` compatible yaws, plus the hand-clearance
+   check on the solution; the hands of pairs that IK rejects are matched again (``rounds`` times).
+
+Hands without any pair are labelled ``ik_unreachable`` (no yaw where its own arm reaches it) or
+``arm_collision`` (reachable alone, but no partner whose arm fits beside it).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from synmandex_data.config import known_fields
+from synmandex_data.records import FailureReason, RefinedGrasp
+
+from synmandex_data.tasks.pairing import HAND_MARGIN, hand_clearance, pair_grasp
+
+from .phases import hand_slices
+
+MODES = ("joint", "arm_aware")
+
+
+class PairingError(ValueError):
+    """Bad pairing configuration."""
+
+
+@dataclass
+class PairingConfig:
+    """``mode``: ``joint`` (bimanual seeds refined together, the paper's protocol) or ``arm_aware``
+    (see the module docstring); ``branches``: closed-form branches per grasp and yaw kept for the
+    pre-pairing (nearest home first); ``rounds``: matching rounds; ``hand_margin``: m, least
+    clearance between the two hands' collision spheres."""
+
+    mode: str = "joint"
+    branches: int = 2
+    rounds: int = 2
+    hand_margin: float = HAND_MARGIN
+
+    @classmethod
+    def from_dict(cls, values: dict | None) -> "PairingConfig":
+        cfg = cls(**known_fields(cls, values, PairingError, "pairing config keys"))
+        if cfg.mode not in MODES:
+            raise PairingError(f"pairing.mode must be one of {MODES}, got {cfg.mode!r}")
+        if int(cfg.branches) < 1 or int(cfg.rounds) < 1:
+            raise PairingError(f"pairing.branches and pairing.rounds must be >= 1, got {cfg.branches}, {cfg.rounds}")
+        return cfg
+
+
+@dataclass
+class Branches:
+    """Per grasp of one side: ``q`` (Y, K, 6) rad of the ``K`` nearest-home collision-free closed-form
+    branches per yaw, ``ok`` (Y, K), ``cost`` (Y, K) max |q - home| (rad, inf where not ok), and the
+    grasp's 12 hand joints."""
+
+    q: np.ndarray
+    ok: np.ndarray
+    cost: np.ndarray
+    joints: np.ndarray
+
+    @property
+    def reachable(self) -> bool:
+        return bool(self.ok.any())
+
+
+@dataclass
+class PairResult:
+    """A chosen pair: left / right grasp indices, its two-hand grasp, keyframe and IK solution."""
+
+    left: int
+    right: int
+    grasp: RefinedGrasp
+    keyframe: Any
+    sol: Any
+
+
+def side_branches(executor, grasp: RefinedGrasp, side: str, k: int, seed: int) -> Branches:
+    """:class:`Branches` of ``grasp`` (one hand, ``side``) over ``executor.cfg.yaws``."""
+    kfs, table = executor.wrist_branches(grasp, seed)
+    q, ok = table[side]
+    cost = np.where(ok, np.abs(q - executor.home[hand_slices(side)[0]]).max(-1), np.inf)
+    order = np.argsort(cost, axis=1, kind="stable")[:, :k]
+    take = lambda a: np.take_along_axis(a, order[..., None] if a.ndim == 3 else order, axis=1)  # noqa: E731
+    return Branches(take(q), take(ok), take(cost), np.asarray(kfs[0].hands[side].joints, dtype=np.float64))
+
+
+def compatible(executor, left: list[Branches], right: list[Branches], grasp_for_points: RefinedGrasp, seed: int,
+               hand_margin: float) -> np.ndarray:
+    """(Y, L, R) cost (rad) of the best compatible branch combination of each (left, right) pair per
+    yaw (max over both arms of max |q - home|), inf where no combination passes the merged check."""
+    from .keyframes import make_keyframe
+
+    rest = executor.asset.rest_pose
+    ny = len(executor.cfg.yaws)
+    out = np.full((ny, len(left), len(right)), np.inf)
+    (la, lh), (ra, rh) = hand_slices("left"), hand_slices("right")
+    for y, yaw in enumerate(executor.cfg.yaws):
+        combos = [(i, j, a, b) for i, bl in enumerate(left) for a in np.nonzero(bl.ok[y])[0]
+                  for j, br in enumerate(right) for b in np.nonzero(br.ok[y])[0]]
+        if not combos:
+            continue
+        q = np.repeat(executor.home[None], len(combos), 0)
+        for n, (i, j, a, b) in enumerate(combos):
+            q[n, la], q[n, lh] = left[i].q[y, a], left[i].joints
+            q[n, ra], q[n, rh] = right[j].q[y, b], right[j].joints
+        kf = make_keyframe(grasp_for_points, rest.position, rest.quaternion, executor.cfg.object_xy, yaw)
+        ok = executor.collision.is_collision_free(q, executor.check_points(kf, seed), executor.ik_cfg.margins)
+        ok &= hand_clearance(executor.collision, q) >= hand_margin
+        for n in np.nonzero(ok)[0]:
+            i, j, a, b = combos[n]
+            out[y, i, j] = min(out[y, i, j], max(left[i].cost[y, a], right[j].cost[y, b]))
+    return out
+
+
+def match(cost: np.ndarray, score: np.ndarray, banned: set, used_l: set, used_r: set) -> list[tuple[int, int, list[int]]]:
+    """Greedy matching over ``cost`` (Y, L, R) (finite = compatible at that yaw), best ``score`` (L, R)
+    first, each index at most once and not already in ``used_l`` / ``used_r``, pairs in ``banned``
+    skipped; per pair its compatible yaw indices, cheapest first."""
+    feasible = np.isfinite(cost).any(0)
+    cand = sorted(((float(score[i, j]), i, j) for i, j in zip(*np.nonzero(feasible))), key=lambda c: (-c[0], c[1], c[2]))
+    out, ul, ur = [], set(used_l), set(used_r)
+    for _, i, j in cand:
+        if i in ul or j in ur or (i, j) in banned:
+            continue
+        ul.add(i)
+        ur.add(j)
+        ys = [int(y) for y in np.argsort(cost[:, i, j], kind="stable") if np.isfinite(cost[y, i, j])]
+        out.append((int(i), int(j), ys))
+    return out
+
+
+def pair_and_solve(executor, left: list[RefinedGrasp], right: list[RefinedGrasp], cfg: PairingConfig, seed: int
+                   ) -> tuple[list[PairResult], dict[tuple[str, int], tuple[FailureReason, PairResult | None]]]:
+    """The pairs of the module docstring for the statically admitted ``left`` / ``right`` one-hand
+    grasps of one object. Returns the IK-valid pairs and, per unpaired hand ``(side, index)``, its
+    failure and the last rejected pair it was in (None when it never had a compatible partner)."""
+    bl = [side_branches(executor, g, "left", cfg.branches, seed) for g in left]
+    br = [side_branches(executor, g, "right", cfg.branches, seed) for g in right]
+    cost = compatible(executor, bl, br, (left or right)[0], seed, cfg.hand_margin) if left and right else None
+    q1 = lambda g: float(getattr(g.metrics, "q1", 0.0) if g.metrics is not None else 0.0)  # noqa: E731
+    score = np.array([[q1(a) + q1(b) for b in right] for a in left]).reshape(len(left), len(right))
+    done: list[PairResult] = []
+    last: dict[tuple[str, int], PairResult] = {}
+    banned: set = set()
+    for _ in range(int(cfg.rounds) if cost is not None else 0):
+        chosen = match(cost, score, banned, {p.left for p in done}, {p.right for p in done})
+        if not chosen:
+            break
+        grasps = [pair_grasp(left[i], right[j], i, j) for i, j, _ in chosen]
+        orders = [[float(executor.cfg.yaws[y]) for y in ys] for _, _, ys in chosen]
+        for (i, j, _), g, (kf, sol) in zip(chosen, grasps, executor.solve_keyframes(grasps, seed, orders)):
+            if sol.failure is None and hand_clearance(executor.collision, np.asarray(sol.q)[None])[0] < cfg.hand_margin:
+                sol = dataclasses.replace(sol, failure=FailureReason.arm_collision)
+            res = PairResult(i, j, g, kf, sol)
+            if sol.failure is None:
+                done.append(res)
+            else:
+                banned.add((i, j))
+                last[("left", i)] = last[("right", j)] = res
+    paired = {("left", p.left) for p in done} | {("right", p.right) for p in done}
+    unpaired = {}
+    for side, branches in (("left", bl), ("right", br)):
+        for i, b in enumerate(branches):
+            if (side, i) in paired:
+                continue
+            res = last.get((side, i))
+            why = (res.sol.failure if res is not None else
+                   FailureReason.arm_collision if b.reachable else FailureReason.ik_unreachable)
+            unpaired[(side, i)] = (why, res)
+    return done, unpaired
