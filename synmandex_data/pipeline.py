@@ -97,7 +97,7 @@ class GenerateJob:
         """Seeds by source, then refinement (or, for retarget_only, scoring the seeds as they are)."""
         from synmandex_data.grasp.refine import RefineConfig, cached_hand_models, refine_object
 
-        rcfg = RefineConfig.from_dict({**self.refine, "hands": list(self.hands), "n_seeds": int(self.n_seeds)})
+        rcfg = RefineConfig.from_dict({**self._refine_dict(), "hands": list(self.hands), "n_seeds": int(self.n_seeds)})
         models = cached_hand_models(tuple(rcfg.hands), self.device)
         t0 = time.perf_counter()
         seeds = {"random": lambda: None, "taxonomy": lambda: self._taxonomy_seeds(asset, seed)}.get(
@@ -112,6 +112,16 @@ class GenerateJob:
             grasps = refine_object(asset, models, rcfg, self.device, seeds=seeds, rng_seed=seed).grasps
         return grasps, {"seed_s": t_seed, "refine_s": time.perf_counter() - t0}
 
+    def _refine_dict(self) -> dict:
+        """The refine config; with ``pairing.arm_seeds`` random seeds are drawn toward their own arm."""
+        if not self._pairing.arm_seeds:
+            return dict(self.refine)
+        from synmandex_data.execute.pairs import arm_reach_points
+
+        xy = tuple(self.execute.get("object_xy", (0.0, 0.0)))
+        init = {**dict(self.refine.get("init_random") or {}), "reach_from": arm_reach_points(xy), "side_halves": True}
+        return {**self.refine, "init_random": init}
+
     def _side_grasps(self, asset, seed: int) -> tuple[tuple[list[RefinedGrasp], list[RefinedGrasp]], dict]:
         """pairing.mode=arm_aware: ``n_seeds`` one-hand grasps of the left hand (RNG seed ``seed``)
         and of the right hand (``seed + 1``), each side seeded and refined as a unimanual run."""
@@ -120,7 +130,7 @@ class GenerateJob:
         out, timings = [], {}
         for k, side in enumerate(("left", "right")):
             hand = next(h for h in self.hands if h.split("_")[-1] == side)
-            grasps, t = replace(self, hands=[hand], pairing={})._grasps(asset, seed + k)
+            grasps, t = replace(self, hands=[hand], pairing={"arm_seeds": self._pairing.arm_seeds})._grasps(asset, seed + k)
             out.append(grasps)
             for key, v in t.items():
                 timings[key] = timings.get(key, 0.0) + v

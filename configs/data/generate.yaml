@@ -39,6 +39,8 @@ pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
   branches: 2             # closed-form UR5e branches per grasp and yaw tried in the pre-pairing (nearest home first)
   rounds: 2               # matching rounds (hands of pairs that IK rejects are matched again)
   hand_margin: 0.005      # m, least clearance between the two hands' collision spheres
+  arm_seeds: false        # random seeds drawn toward their own arm: wrist rolled toward its UR5e shoulder +-
+                          # refine.init_random.roll_jitter_deg, one-hand seeds on their arm's y half (either mode)
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes

@@ -50,12 +50,15 @@ class PairingConfig:
     """``mode``: ``joint`` (bimanual seeds refined together, the paper's protocol) or ``arm_aware``
     (see the module docstring); ``branches``: closed-form branches per grasp and yaw kept for the
     pre-pairing (nearest home first); ``rounds``: matching rounds; ``hand_margin``: m, least
-    clearance between the two hands' collision spheres."""
+    clearance between the two hands' collision spheres; ``arm_seeds``: random seeds drawn toward their
+    own arm (:func:`arm_reach_points` as ``init_random.reach_from``, one-hand seeds on their side's y
+    half), in either mode."""
 
     mode: str = "joint"
     branches: int = 2
     rounds: int = 2
     hand_margin: float = HAND_MARGIN
+    arm_seeds: bool = False
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "PairingConfig":
@@ -65,6 +68,20 @@ class PairingConfig:
         if int(cfg.branches) < 1 or int(cfg.rounds) < 1:
             raise PairingError(f"pairing.branches and pairing.rounds must be >= 1, got {cfg.branches}, {cfg.rounds}")
         return cfg
+
+
+def arm_reach_points(object_xy=(0.0, 0.0)) -> dict[str, list[float]]:
+    """Side -> the UR5e shoulder (on the base's pan axis, ``d1`` above the base; m) in the frame of the
+    object's rest pose (the Lift env's world shifted by ``-object_xy``): the ``reach_from`` points of
+    arm-aware random seeds (:class:`synmandex_data.grasp.init.RandomInitConfig`)."""
+    from . import ur5e_analytic
+
+    out = {}
+    for side in ("left", "right"):
+        g = ur5e_analytic.UR5eGeometry.from_spec(side)
+        p = g.world_from_dh0 @ np.array([0.0, 0.0, g.d1, 1.0])
+        out[side] = [float(p[0] - object_xy[0]), float(p[1] - object_xy[1]), float(p[2])]
+    return out
 
 
 @dataclass

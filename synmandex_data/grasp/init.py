@@ -3,8 +3,9 @@
 - :func:`random_seeds`: the paper's *Optimization-only* baseline. A point is drawn on the object's
   convex hull (not below the table); the palm faces it along the inward hull normal tilted by up to
   ``jitter_deg``, its centre ``distance`` from the surface, with a random roll about the approach
-  axis; joints are drawn near the spec's open pose; draws whose hand starts inside the table are
-  replaced by further draws. Deterministic for ``rng_seed``.
+  axis (or, with ``reach_from``, the roll that points the fingers away from the hand's arm base, the
+  wrist toward it, within ``roll_jitter_deg``); joints are drawn near the spec's open pose; draws
+  whose hand starts inside the table are replaced by further draws. Deterministic for ``rng_seed``.
 - :func:`seeds_to_tensors`: given :class:`~synmandex_data.records.RobotSeed` records (e.g.
   retargeted human priors) -> batched root poses and joints per side.
 """
@@ -31,7 +32,14 @@ class RandomInitConfig:
     """Random wrist poses around the object (config ``init``): palm-centre distance from the hull
     surface (m, uniform in [min, max]), approach tilt (deg), joint noise (rad, std about the open
     pose), the lowest table height (m) of an accepted surface point, how many poses are drawn per
-    seed kept, and the table clearance (m) of the hand's collision spheres a kept seed needs."""
+    seed kept, and the table clearance (m) of the hand's collision spheres a kept seed needs.
+
+    Arm-aware draws (off by default): ``reach_from`` maps a side to the point (3,) the arm reaches
+    from (table frame = the frame of the object's rest pose: the Lift env's world with the object
+    at ``object_xy = (0, 0)``; m), e.g. its UR5e base; the hand's roll about the approach axis then points its finger axis along
+    the palm-from-base direction (projected normal to the approach), +- ``roll_jitter_deg`` uniform.
+    ``side_halves``: one-hand seeds also keep to their side's y half (left +y, right -y), as
+    bimanual seeds always do."""
 
     distance_min: float = 0.02
     distance_max: float = 0.05
@@ -40,6 +48,9 @@ class RandomInitConfig:
     min_point_height: float = 0.01
     oversample: int = 4
     table_clearance: float = 0.0
+    reach_from: dict | None = None
+    roll_jitter_deg: float = 45.0
+    side_halves: bool = False
 
 
 def _hull_samples(mesh: trimesh.Trimesh, obj: ObjectGeometry, n: int, rng: np.random.Generator, min_h: float,
@@ -86,16 +97,17 @@ def _frame(z: np.ndarray, roll: np.ndarray) -> np.ndarray:
 
 def random_wrist_poses(model: HandModel, mesh: trimesh.Trimesh, obj: ObjectGeometry, n: int,
                        cfg: RandomInitConfig, rng: np.random.Generator,
-                       half: float = 0.0) -> tuple[torch.Tensor, torch.Tensor]:
+                       half: float = 0.0, reach_from=None) -> tuple[torch.Tensor, torch.Tensor]:
     """``(root poses (n, 4, 4), joints (n, dofs))`` for random palm-facing-object seeds; ``half``
     +1 / -1 keeps hull points on the +y / -y side of the object centre (table frame), 0 anywhere.
 
     ``cfg.oversample`` times ``n`` poses are drawn; the first ``n`` (in draw order) whose hand
     clears the table by ``cfg.table_clearance`` m are kept, topped up by the least-colliding ones
     when too few clear it (a seed whose hand starts inside the table wastes the optimizer's
-    budget on leaving it; without a table every draw is kept)."""
+    budget on leaving it; without a table every draw is kept). ``reach_from``: the side's arm base
+    (3,), table frame (see :class:`RandomInitConfig`), or None for a uniform roll."""
     m = max(1, int(cfg.oversample)) * n
-    root, q = _draw_wrist_poses(model, mesh, obj, m, cfg, rng, half)
+    root, q = _draw_wrist_poses(model, mesh, obj, m, cfg, rng, half, reach_from)
     if m == n or not np.isfinite(obj.table_offset):
         return root[:n], q[:n]
     with torch.no_grad():
@@ -107,8 +119,26 @@ def random_wrist_poses(model: HandModel, mesh: trimesh.Trimesh, obj: ObjectGeome
     return root.index_select(0, keep), q.index_select(0, keep)
 
 
+def reach_roll(approach: np.ndarray, palm: np.ndarray, base: np.ndarray) -> np.ndarray:
+    """(N,) roll (rad, the ``_frame`` convention) about unit ``approach`` (N, 3) that points the frame's
+    x (finger) axis along ``palm - base`` projected normal to the approach (object frame, m)."""
+    frame0 = _frame(approach, np.zeros(len(approach)))
+    d = palm - np.asarray(base, dtype=np.float64)[None]
+    d = d - np.sum(d * approach, axis=1, keepdims=True) * approach
+    return np.arctan2(np.sum(d * frame0[:, :, 1], axis=1), np.sum(d * frame0[:, :, 0], axis=1))
+
+
+def _base_in_object(obj: ObjectGeometry, point) -> np.ndarray:
+    """A table-frame point (3,) in the object frame (``rest_matrix``: table-from-object)."""
+    if obj.rest_matrix is None:
+        raise InitError("init_random.reach_from needs the object's rest pose (a table); got none")
+    tf = np.asarray(obj.rest_matrix, dtype=np.float64)
+    return tf[:3, :3].T @ (np.asarray(point, dtype=np.float64) - tf[:3, 3])
+
+
 def _draw_wrist_poses(model: HandModel, mesh: trimesh.Trimesh, obj: ObjectGeometry, n: int,
-                      cfg: RandomInitConfig, rng: np.random.Generator, half: float) -> tuple[torch.Tensor, torch.Tensor]:
+                      cfg: RandomInitConfig, rng: np.random.Generator, half: float,
+                      reach_from=None) -> tuple[torch.Tensor, torch.Tensor]:
     """``n`` random palm-facing poses and joints (no table check)."""
     p, nrm = _hull_samples(mesh, obj, n, rng, cfg.min_point_height, half)
     approach = _tilt(-nrm, cfg.jitter_deg, rng)  # palm normal points along the approach (into the object)
@@ -116,7 +146,12 @@ def _draw_wrist_poses(model: HandModel, mesh: trimesh.Trimesh, obj: ObjectGeomet
     palm_world = p - approach * dist[:, None]
     # Rotation R (object-from-root) maps the palm normal to the approach and the finger axis to a
     # random direction about it: R = F_target @ F_local^T with both frames built the same way.
-    target = _frame(approach, rng.uniform(0, 2 * np.pi, n))
+    if reach_from is None:
+        roll = rng.uniform(0, 2 * np.pi, n)
+    else:
+        jitter = np.deg2rad(float(cfg.roll_jitter_deg))
+        roll = reach_roll(approach, palm_world, _base_in_object(obj, reach_from)) + rng.uniform(-jitter, jitter, n)
+    target = _frame(approach, roll)
     pn, fa = model.palm_normal.cpu().double().numpy(), model.finger_axis.cpu().double().numpy()
     local = np.stack([fa, np.cross(pn, fa), pn], axis=-1)  # x = fingers, z = palm normal
     rot = target @ local.T
@@ -131,14 +166,16 @@ def random_seeds(models: dict[str, HandModel], mesh: trimesh.Trimesh, obj: Objec
                  n: int, rng_seed: int, cfg: RandomInitConfig | None = None) -> list[RobotSeed]:
     """``n`` random seeds (source ``random``) for the hands in ``models`` (side -> model).
 
-    Bimanual: the left hand is drawn on the object's +y half (table frame, where the left arm
-    stands), the right hand on the -y half, so the two start on opposite sides."""
+    Bimanual (or ``cfg.side_halves``): the left hand is drawn on the object's +y half (table frame,
+    where the left arm stands), the right hand on the -y half, so the two start on opposite sides;
+    ``cfg.reach_from`` sets each side's roll toward its arm (see :class:`RandomInitConfig`)."""
     cfg = cfg or RandomInitConfig()
     rng = np.random.default_rng(rng_seed)
     per_side = {}
     for side, model in models.items():
-        half = (1.0 if side == "left" else -1.0) if len(models) == 2 else 0.0
-        per_side[side] = random_wrist_poses(model, mesh, obj, n, cfg, rng, half)
+        half = (1.0 if side == "left" else -1.0) if len(models) == 2 or cfg.side_halves else 0.0
+        base = None if not cfg.reach_from else cfg.reach_from.get(side)
+        per_side[side] = random_wrist_poses(model, mesh, obj, n, cfg, rng, half, base)
     return tensors_to_seeds(per_side, models, object_id, "random", rng_seed)
 
 

@@ -93,3 +93,46 @@ def test_oversampling_tops_up_with_the_least_colliding_draws(scene, hands):
     all_root, all_q = random_wrist_poses(m, mesh, obj, 64, RandomInitConfig(oversample=1), np.random.default_rng(5))
     best16 = torch.sort(_table_clearance(m, obj, all_root, all_q), descending=True).values[:16]
     assert torch.allclose(torch.sort(kept, descending=True).values, best16, atol=1e-6)
+
+
+def test_reach_roll_points_the_fingers_away_from_the_arm_base(scene, hands):
+    # with reach_from and no jitter, each seed's finger axis is the palm-from-base direction projected
+    # normal to its approach (the wrist toward the arm); a plain draw's rolls are spread uniformly
+    mesh, obj = scene
+    m = hands["left"]
+    base = np.array([-0.6, 0.3, 0.16])  # table frame; the sphere's rest pose has its centre at z = R
+    cfg = RandomInitConfig(jitter_deg=10.0, roll_jitter_deg=0.0, oversample=1)
+    root, _ = random_wrist_poses(m, mesh, obj, 64, cfg, np.random.default_rng(4), reach_from=base)
+    rot = root[:, :3, :3].double()
+    palm = (rot @ m.palm_center.double()) + root[:, :3, 3].double()
+    approach = rot @ m.palm_normal.double()
+    fingers = rot @ m.finger_axis.double()
+    base_obj = torch.as_tensor(base - np.array([0.0, 0.0, R]))  # object frame (rest = translation only)
+    d = palm - base_obj
+    d = d - (d * approach).sum(-1, keepdim=True) * approach
+    d = d / d.norm(dim=-1, keepdim=True)
+    assert float((fingers * d).sum(-1).min()) > 0.999
+    plain, _ = random_wrist_poses(m, mesh, obj, 64, RandomInitConfig(jitter_deg=10.0, oversample=1),
+                                  np.random.default_rng(4))
+    f2 = plain[:, :3, :3].double() @ m.finger_axis.double()
+    assert float((f2 * d).sum(-1).min()) < 0.0  # uniform rolls: some point back toward the base
+    # within roll_jitter_deg of that direction
+    cfg = RandomInitConfig(jitter_deg=10.0, roll_jitter_deg=30.0, oversample=1)
+    root, _ = random_wrist_poses(m, mesh, obj, 64, cfg, np.random.default_rng(4), reach_from=base)
+    f3 = root[:, :3, :3].double() @ m.finger_axis.double()
+    assert float((f3 * d).sum(-1).min()) > np.cos(np.deg2rad(30.0)) - 1e-6
+
+
+def test_side_halves_and_reach_from_reach_random_seeds(scene, hands):
+    mesh, obj = scene
+    cfg = RandomInitConfig(jitter_deg=0.0, side_halves=True, reach_from={"left": [-0.6, 0.3, 0.16], "right": [-0.6, -0.3, 0.16]})
+
+    def palm_y(side, seeds):  # palm centres' y (object frame = table axes here)
+        root, _ = seeds_to_tensors(seeds, {side: hands[side]})[side]
+        return (root[:, :3, :3] @ hands[side].palm_center + root[:, :3, 3])[:, 1]
+
+    left = random_seeds({"left": hands["left"]}, mesh, obj, "ball_x", 16, rng_seed=2, cfg=cfg)
+    right = random_seeds({"right": hands["right"]}, mesh, obj, "ball_x", 16, rng_seed=2, cfg=cfg)
+    assert float(palm_y("left", left).min()) > 0 and float(palm_y("right", right).max()) < 0
+    plain = random_seeds({"left": hands["left"]}, mesh, obj, "ball_x", 16, rng_seed=2, cfg=RandomInitConfig(jitter_deg=0.0))
+    assert float(palm_y("left", plain).min()) < 0  # one hand without side_halves: anywhere
