@@ -24,9 +24,11 @@ two_hand: [paired, joint] # two-hand keyframe sources, in order: paired from one
 # give force closure with its OWN contacts (synmandex_data/tasks/holder.py): a two-hand keyframe is admitted on
 # both hands' contacts together, and the holder of most valid joint keyframes dropped the object at release
 # (release_drop / contact_lost). enforce: failing keyframes are skipped before execution (counted in the funnel
-# as <protocol>_holder_rejected_<reason>); record: only written into each trial row; off. simulate: also the
-# SAPIEN floating-hand check of the holder alone (grasp/stability.py; stability: StabilityConfig overrides).
-holder_check: {mode: enforce, simulate: false, stability: {}}
+# as <protocol>_holder_rejected_<reason>); record: only written into each trial row; off. static: the keyframe's
+# per-hand Q1 of the holder's pads; simulate: the SAPIEN floating-hand check of the holder alone at its keyframe
+# pose (grasp/stability.py; stability: StabilityConfig overrides); possession: after the lift, the holder's own
+# simulated contacts must give force closure (the lift is then skipped, the next keyframe tried).
+holder_check: {mode: enforce, static: true, simulate: false, possession: true, stability: {}}
 prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
 execute:
   object_xy: [0.0, 0.0]

@@ -234,12 +234,29 @@ class _Runner:
                         lifts[idx] = (plan, lift)
                 if plan is None:
                     continue
+                if self.possession_rejected(p, lift):
+                    continue
                 row = {**self.trial_row(p, found, kf, metrics, lift), "keyframe_kind": kind}
                 if verdict is not None:
                     row["holder"] = verdict.to_dict()
                 rows.append(row)
                 found += 1
         return rows
+
+    def possession_rejected(self, p: Protocol, lift) -> bool:
+        """True when the holder check (``possession``, ``enforce``) rejects a valid lift of ``p``: the holder's
+        own simulated contacts in the possession state do not give force closure (counted as
+        ``<protocol>_holder_rejected_holder_no_possession_closure``)."""
+        if self.holder is None or not self.holder.cfg.possession or p.holder is None or not lift.valid:
+            return False
+        from .holder import NO_POSSESSION_CLOSURE
+
+        closure = lift.timings.get("possession_closure", {}).get(p.holder, {})
+        if bool(closure.get("final_fc", False)):
+            return False
+        k = f"{p.name}_holder_rejected_{NO_POSSESSION_CLOSURE}"
+        self.funnel[k] = self.funnel.get(k, 0) + 1
+        return self.holder.cfg.mode == "enforce"
 
     def holder_verdict(self, p: Protocol, idx: int, kf):
         """The holding hand's own closure (:mod:`.holder`) of two-hand candidate ``idx`` of protocol ``p``
@@ -266,6 +283,8 @@ class _Runner:
                "failure": lift.failure or ""}
         if lift.timings.get("disturbance"):
             row["disturbance"] = lift.timings["disturbance"]
+        if lift.timings.get("possession_closure"):
+            row["possession_closure"] = lift.timings["possession_closure"]
         if not lift.valid:
             return row
         env = self.trials.envs.get(p.env_id, p.env_kwargs).unwrapped
@@ -354,16 +373,26 @@ def holder_counts(name: str, rows: list[dict], funnels: list[dict]) -> dict:
         for k, v in f.items():
             if k.startswith(prefix):
                 rejected[k[len(prefix):]] = rejected.get(k[len(prefix):], 0) + int(v)
+    out = {"holder_checked": checked, "holder_rejected": rejected}
     judged = [r for r in rows if "holder" in r]
-    failing = [r for r in judged if r["holder"]["failure"]]
-    by_failure: dict[str, int] = {}
+    out.update(_split("holder", judged, lambda r: bool(r["holder"]["failure"])))
+    side = PROTOCOLS[name].holder
+    held = [r for r in rows if side in r.get("possession_closure", {})]
+    out.update(_split("possession", held, lambda r: not r["possession_closure"][side]["final_fc"]))
+    return out
+
+
+def _split(tag: str, rows: list[dict], failing_of) -> dict:
+    """Trials whose holder fails a check (``failing_of``) vs passes it: counts, outcomes, success %."""
+    failing = [r for r in rows if failing_of(r)]
+    passing = [r for r in rows if not failing_of(r)]
+    outcomes: dict[str, int] = {}
     for r in failing:
-        by_failure[r["failure"] or "none"] = by_failure.get(r["failure"] or "none", 0) + 1
-    return {"holder_checked": checked, "holder_rejected": rejected,
-            "holder_failing_trials": len(failing), "holder_failing_outcomes": by_failure,
-            "holder_passing_success_pct": (100.0 * np.mean([r["success"] for r in judged if not r["holder"]["failure"]])
-                                           if len(failing) < len(judged) else None),
-            "holder_failing_success_pct": 100.0 * np.mean([r["success"] for r in failing]) if failing else None}
+        outcomes[r["failure"] or "none"] = outcomes.get(r["failure"] or "none", 0) + 1
+    return {f"{tag}_judged_trials": len(rows), f"{tag}_failing_trials": len(failing),
+            f"{tag}_failing_outcomes": outcomes,
+            f"{tag}_passing_success_pct": 100.0 * np.mean([r["success"] for r in passing]) if passing else None,
+            f"{tag}_failing_success_pct": 100.0 * np.mean([r["success"] for r in failing]) if failing else None}
 
 
 def summary_markdown(title: str, table: dict) -> str:
@@ -390,9 +419,16 @@ def summary_markdown(title: str, table: dict) -> str:
     if checked:
         lines += ["", "Holding hand's own closure (candidates checked before execution; trial rows with a failing "
                   "holder, their outcomes):", ""]
-        lines += [f"- {name}: checked {t['holder_checked']}, rejected {json.dumps(t['holder_rejected'])}; trials with a "
-                  f"failing holder {t['holder_failing_trials']} {json.dumps(t['holder_failing_outcomes'])}"
-                  for name, t in checked.items()]
+        for name, t in checked.items():
+            lines.append(f"- {name}: checked {t['holder_checked']}, rejected (record mode: would reject) "
+                         f"{json.dumps(t['holder_rejected'])}")
+            for tag in ("holder", "possession"):
+                if t.get(f"{tag}_judged_trials"):
+                    pas, fail = t[f"{tag}_passing_success_pct"], t[f"{tag}_failing_success_pct"]
+                    lines.append(f"  - {tag} check over {t[f'{tag}_judged_trials']} trials: failing "
+                                 f"{t[f'{tag}_failing_trials']} {json.dumps(t[f'{tag}_failing_outcomes'])}; success % "
+                                 f"passing {'' if pas is None else f'{pas:.1f}'} / failing "
+                                 f"{'' if fail is None else f'{fail:.1f}'}")
     return "\n".join(lines) + "\n"
 
 

@@ -13,7 +13,12 @@ The check, done on the keyframe before any simulation:
 2. **simulated** (optional, ``simulate``) -- the SAPIEN floating-hand check
    (:func:`synmandex_data.grasp.stability.floating_stability`) of the holder alone at its keyframe pose:
    the object, gravity off, pushed at ``accel`` m/s^2 along +-x, +-y, +-z of the object frame, must move
-   less than ``slip_threshold`` m in the palm frame; else ``holder_floating_unstable``.
+   less than ``slip_threshold`` m in the palm frame; else ``holder_floating_unstable``;
+3. **possession** (``possession``, after the grasp-and-lift, before the transition) -- the Q1 of the
+   holder's OWN simulated PhysX contacts with the lifted object in the possession state
+   (:meth:`.trials.ObjectTrials.final_force_closure`, the 16 strongest contacts) must be > 0; else
+   ``holder_no_possession_closure``. It judges the grasp the fingers actually formed (closing, squeeze and
+   lift move them past the keyframe's joints), not the keyframe's pads.
 
 A paired keyframe's hands were each refined as one-hand grasps, so its holder's Q1 here is that one-hand
 grasp's own Q1; a jointly refined one gets its first per-hand verdict here.
@@ -27,6 +32,7 @@ from synmandex_data.records import RefinedGrasp, RobotSeed
 
 NO_FORCE_CLOSURE = "holder_no_force_closure"
 FLOATING_UNSTABLE = "holder_floating_unstable"
+NO_POSSESSION_CLOSURE = "holder_no_possession_closure"
 MODES = ("off", "record", "enforce")
 
 
@@ -37,12 +43,15 @@ class HolderCheckError(ValueError):
 @dataclass
 class HolderCheckConfig:
     """Config ``holder_check``. ``mode``: ``enforce`` rejects failing keyframes before execution,
-    ``record`` only writes the verdict into each trial row, ``off`` skips the check. ``simulate``: also
-    the SAPIEN floating-hand check; ``stability``: :class:`~synmandex_data.grasp.stability.StabilityConfig`
-    overrides (SI units)."""
+    ``record`` only writes the verdict into each trial row, ``off`` skips the check. ``static``: the
+    keyframe's per-hand Q1 (check 1); ``simulate``: also the SAPIEN floating-hand check (2);
+    ``stability``: :class:`~synmandex_data.grasp.stability.StabilityConfig` overrides (SI units);
+    ``possession``: the holder's simulated contacts after the lift (3)."""
 
     mode: str = "enforce"
+    static: bool = True
     simulate: bool = False
+    possession: bool = True
     stability: dict = field(default_factory=dict)
 
     @classmethod
@@ -60,7 +69,8 @@ class HolderCheckConfig:
 @dataclass
 class HolderVerdict:
     """The holding hand's own closure: Q1 (dimensionless, the refinement's torque scale), force closure,
-    active contact regions, and (simulated check only) stability and the per-direction slips (m)."""
+    active contact regions, and (simulated check only) stability and the per-direction slips (m).
+    ``static_checked``: False when the static verdict is recorded but not a failure (config ``static``)."""
 
     side: str
     q1: float
@@ -68,11 +78,12 @@ class HolderVerdict:
     n_contact_regions: int
     stable: bool | None = None
     slips: list[float] | None = None
+    static_checked: bool = True
 
     @property
     def failure(self) -> str | None:
         """The first failed check's name, None when the hand holds the object alone."""
-        if not self.force_closure:
+        if self.static_checked and not self.force_closure:
             return NO_FORCE_CLOSURE
         if self.stable is False:
             return FLOATING_UNSTABLE
@@ -134,10 +145,12 @@ class HolderCheck:
         return floating_stability(one_hand(grasp, side), self.asset, StabilityConfig(**self.cfg.stability))
 
     def verdict(self, grasp: RefinedGrasp, side: str) -> HolderVerdict:
-        """Static closure of the ``side`` hand alone, then (``simulate``, only if static passed) SAPIEN."""
+        """Static closure of the ``side`` hand alone, then (``simulate``) SAPIEN: only when the static
+        verdict passed, except in ``record`` mode (every verdict recorded)."""
         m = self.hand_metrics([grasp], side)[0]
-        out = HolderVerdict(side, float(m.q1), bool(m.force_closure), int(m.n_contact_regions))
-        if self.cfg.simulate and out.force_closure:
+        out = HolderVerdict(side, float(m.q1), bool(m.force_closure), int(m.n_contact_regions),
+                            static_checked=bool(self.cfg.static))
+        if self.cfg.simulate and (out.failure is None or self.cfg.mode == "record"):
             report = self.floating(grasp, side)
             out.stable, out.slips = bool(report.stable), [float(s) for s in report.slips]
         return out

@@ -233,7 +233,10 @@ class ObjectTrials:
         state = Possession(qpos=qpos_end, object_pose=track[-1],
                            targets=plan.actions[-1], object_id=self.asset.object_id,
                            extras={"object_yaw": float(kf.object_yaw), "seed": int(seed)})
-        return LiftOutcome(kf, True, None, "valid", max_lift, state, plan, frames)
+        out = LiftOutcome(kf, True, None, "valid", max_lift, state, plan, frames)
+        if protocol.bimanual:  # each hand's own simulated contacts in the possession state (the holder check)
+            out.timings["possession_closure"] = {s: self.final_force_closure(u, s) for s in ("left", "right")}
+        return out
 
     def _still_track(self, env, kf: Keyframe, plan: ArmHandPlan, seed: int) -> np.ndarray:
         """The object's world poses (n+1, 7) from the same reset with the robot held at the plan's first
@@ -282,14 +285,14 @@ class ObjectTrials:
     def final_force_closure(self, u, side: str) -> dict:
         """Ferrari-Canny Q1 (the refinement's metric settings) of ``side``'s simulated contacts with the
         object now (object frame, torques about its centre of mass): ``final_q1``, ``final_fc``,
-        ``final_contacts``."""
+        ``final_contacts``, ``final_impulse`` (N s, summed contact impulse of the last step)."""
         from synmandex_data.grasp.metrics import ferrari_canny_q1
         from synmandex_data.grasp.refine import RefineConfig
 
         pts, nrm, imp = u._contact.contact_points(side)
         keep = np.argsort(-imp)[:MAX_FC_CONTACTS]  # the hull of K points x 8 cone edges grows fast with K
         pts, nrm = pts[keep], nrm[keep]
-        out = {"final_contacts": int(len(imp)), "final_q1": 0.0, "final_fc": False}
+        out = {"final_contacts": int(len(imp)), "final_q1": 0.0, "final_fc": False, "final_impulse": float(imp.sum())}
         if len(pts) < 2:
             return out
         tf = np.linalg.inv(u.obj.pose.to_transformation_matrix()[0].cpu().numpy().astype(np.float64))

@@ -100,12 +100,16 @@ def test_summary_counts_holder_rejections_and_failing_trials(tmp_path):
     from synmandex_data.tasks.evaluate import summarize, summary_markdown
 
     base = {"protocol": "handover_l2r", "keyframe_valid": True, "hand_fc": {"both": True}}
+
+    def held(fc: bool) -> dict:  # handover_l2r: the right hand receives
+        return {"left": {"final_fc": True}, "right": {"final_fc": fc}}
+
     rows = [{**base, "object_id": "a", "success": True, "failure": "none",
-             "holder": {"failure": None}},
+             "holder": {"failure": None}, "possession_closure": held(True)},
             {**base, "object_id": "a", "success": False, "failure": "release_drop",
-             "holder": {"failure": NO_FORCE_CLOSURE}},
+             "holder": {"failure": NO_FORCE_CLOSURE}, "possession_closure": held(True)},
             {**base, "object_id": "b", "success": False, "failure": "release_drop",
-             "holder": {"failure": NO_FORCE_CLOSURE}}]
+             "holder": {"failure": NO_FORCE_CLOSURE}, "possession_closure": held(False)}]
     (tmp_path / "objects").mkdir()
     for oid, funnel in (("a", {"handover_l2r_holder_checked": 3, f"handover_l2r_holder_rejected_{NO_FORCE_CLOSURE}": 1}),
                         ("b", {"handover_l2r_holder_checked": 1, f"handover_l2r_holder_rejected_{NO_FORCE_CLOSURE}": 1})):
@@ -115,4 +119,32 @@ def test_summary_counts_holder_rejections_and_failing_trials(tmp_path):
     assert t["holder_checked"] == 4 and t["holder_rejected"] == {NO_FORCE_CLOSURE: 2}
     assert t["holder_failing_trials"] == 2 and t["holder_failing_outcomes"] == {"release_drop": 2}
     assert t["holder_passing_success_pct"] == 100.0 and t["holder_failing_success_pct"] == 0.0
+    assert t["possession_judged_trials"] == 3 and t["possession_failing_trials"] == 1
+    assert t["possession_passing_success_pct"] == 50.0 and t["possession_failing_success_pct"] == 0.0
     assert "checked 4, rejected" in summary_markdown("x", {"handover_l2r": t})
+
+
+def test_possession_check_rejects_a_lift_whose_holder_contacts_do_not_close(tmp_path, refined):
+    from synmandex_data.tasks.evaluate import _Runner
+    from synmandex_data.tasks.holder import NO_POSSESSION_CLOSURE
+    from synmandex_data.tasks.protocols import get_protocol
+    from synmandex_data.tasks.trials import LiftOutcome
+
+    asset, refine, _ = refined
+
+    def Holder(mode):  # noqa: N802
+        return HolderCheck(asset, refine, HolderCheckConfig(mode=mode))
+
+    def lift(fc_left: bool, fc_right: bool) -> LiftOutcome:
+        out = LiftOutcome(None, True, None, "valid")
+        out.timings["possession_closure"] = {"left": {"final_fc": fc_left}, "right": {"final_fc": fc_right}}
+        return out
+
+    r2l, l2r = get_protocol("handover_r2l"), get_protocol("handover_l2r")  # receivers: left, right
+    enforce = _Runner(None, None, {}, 0, tmp_path, "x", Holder("enforce"))
+    assert enforce.possession_rejected(r2l, lift(False, True)) and not enforce.possession_rejected(l2r, lift(False, True))
+    assert enforce.funnel == {f"handover_r2l_holder_rejected_{NO_POSSESSION_CLOSURE}": 1}
+    assert not enforce.possession_rejected(get_protocol("pick_offhand"), lift(False, False))  # no single holder
+    record = _Runner(None, None, {}, 0, tmp_path, "x", Holder("record"))
+    assert not record.possession_rejected(r2l, lift(False, True))  # counted, not rejected
+    assert record.funnel == {f"handover_r2l_holder_rejected_{NO_POSSESSION_CLOSURE}": 1}
