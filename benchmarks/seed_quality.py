@@ -22,7 +22,10 @@ geometry (what refinement starts from) and how far refinement moves it:
 
 - ``palm`` signed distance of the palm centre to the surface (mm), ``pen`` max sphere depth of the
   unrefined seed (mm), ``pen>2`` share of seeds deeper than 2 mm, ``tbl`` share with a sphere
-  below the table;
+  below the table (all of the seed as it reaches refinement, after the robot seed filter);
+- ``rep`` % of the kept seeds the robot seed filter (``retarget.seed_filter``, ``--retarget
+  seed_filter.enabled=false`` turns it off) moved, ``fail`` % kept although failing it (too few
+  passing among the ``oversample`` x n drawn); nan for random seeds or with the filter off;
 - ``narrow`` angle (deg) between the palm normal and the object's narrow principal axis (0: the
   palm faces the thinnest side), ``miss`` distance (mm) from the palm-normal ray to the nearest
   surface sample in front of the palm (~0: the palm aims at the object; large: it aims past it);
@@ -48,13 +51,17 @@ SOURCES = ("random", "taxonomy", "taxonomy+prep", "taxonomy+near", "prior", "pri
 
 # ----------------------------------------------------------------------------------------- seeds
 def make_seeds(source: str, asset, models, obj, rcfg, rng_seed: int, n: int, retarget_cfg, prior=None,
-               taxonomy: dict | None = None, sample: dict | None = None) -> list:
-    """``n`` RobotSeeds of ``source`` for one object (fewer for taxonomy when it has fewer records)."""
+               taxonomy: dict | None = None, sample: dict | None = None) -> tuple[list, dict]:
+    """``n`` RobotSeeds of ``source`` for one object (fewer for taxonomy when it has fewer records),
+    and per kept seed the robot seed filter's figures (``retarget.seed_filter``: ``shift_mm`` applied,
+    ``passed``; empty for random seeds or with the filter off). The prior draws
+    ``seed_filter.oversample`` x n pre-grasps (``draw_count``), as ``generate`` does."""
     from synmandex_data.grasp.init import random_seeds
 
     if source == "random":
-        return random_seeds(models, asset.mesh, obj, asset.object_id, n, rng_seed, rcfg.init_random)
-    from synmandex_data.retarget.commands import retarget_models, retarget_object
+        return random_seeds(models, asset.mesh, obj, asset.object_id, n, rng_seed, rcfg.init_random), {}
+    from synmandex_data.retarget.commands import filter_retargeted, retarget_models, retarget_object
+    from synmandex_data.retarget.seedfilter import draw_count
 
     side = next(iter(models))
     if source == "taxonomy":
@@ -64,10 +71,16 @@ def make_seeds(source: str, asset, models, obj, rcfg, rng_seed: int, n: int, ret
     elif source == "prior":
         from synmandex_data.human_prior.commands import SampleConfig, sample_object
 
-        records = sample_object(prior, asset, SampleConfig.from_dict({**(sample or {}), "n": n, "side": side}), rng_seed)
+        m = draw_count(n, retarget_cfg.seed_filter)
+        records = sample_object(prior, asset, SampleConfig.from_dict({**(sample or {}), "n": m, "side": side}), rng_seed)
     else:
         raise ValueError(f"source must be one of {SOURCES}, got {source!r}")
-    return retarget_object(records, retarget_models(retarget_cfg), retarget_cfg, rng_seed)[:n]
+    seeds = retarget_object(records, retarget_models(retarget_cfg), retarget_cfg, rng_seed)
+    if not retarget_cfg.seed_filter.enabled or not seeds:
+        return seeds[:n], {}
+    res = filter_retargeted(seeds, (obj, models), retarget_cfg, n)
+    return res.seeds, {"filter_shift_mm": res.shift_mm[res.order], "filter_passed": res.passed[res.order],
+                       "filter_depth_mm": res.depth_mm[res.order], "filter_below_mm": res.below_mm[res.order]}
 
 
 # ----------------------------------------------------------------------------------------- geometry
@@ -137,7 +150,7 @@ PREPS = {"prep": {}, "near": {"slide": "nearest"}}  # variant suffix -> init_see
 
 
 def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed: int, prep: str,
-                   raw: list | None = None) -> list[dict]:
+                   raw: list | None = None, info: dict | None = None) -> list[dict]:
     """Per-seed rows (geometry of what refinement starts from, unrefined and refined metrics,
     moves) for one object; ``prep`` ("", or a key of :data:`PREPS`) enables ``rcfg.init_seeds``
     with those overrides ("": the seeds refine as given);
@@ -163,7 +176,7 @@ def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed:
     for i, (u, g) in enumerate(zip(raw, res.grasps)):
         row = {"object_id": asset.object_id, "class_name": asset.class_name, "source": source + (f"+{prep}" if prep else ""),
                **{k: (v[i].tolist() if v.ndim > 1 else float(v[i])) for k, v in geo.items()},
-               **{k: float(v[i]) for k, v in mv.items()}}
+               **{k: float(v[i]) for k, v in mv.items()}, **{k: float(v[i]) for k, v in (info or {}).items()}}
         for tag, m in (("raw", u.metrics), ("ref", g.metrics)):
             row.update({f"{tag}_fc": bool(m.force_closure), f"{tag}_contact": bool(m.contact_success),
                         f"{tag}_pen_mm": 1e3 * float(m.max_penetration_m), f"{tag}_g1": max(float(m.q1), 0.0)})
@@ -185,11 +198,12 @@ def evaluate_object(asset, variants: list[str], models, rcfg, retarget_cfg, n: i
     for v in variants:
         src, _, prep = v.partition("+")
         if src not in made:
-            seeds = make_seeds(src, asset, models, obj, rcfg, rng_seed, n, retarget_cfg, prior, taxonomy, sample)
-            made[src] = (seeds, score_unrefined(asset, models, rcfg, "cpu", seeds) if seeds else [])
-        seeds, raw = made[src]
+            seeds, info = make_seeds(src, asset, models, obj, rcfg, rng_seed, n, retarget_cfg, prior, taxonomy, sample)
+            made[src] = (seeds, score_unrefined(asset, models, rcfg, "cpu", seeds) if seeds else [], info)
+        seeds, raw, info = made[src]
         if seeds:
-            rows += evaluate_seeds(asset, src, seeds, models, rcfg, obj, rng_seed, prep if src != "random" else "", raw)
+            rows += evaluate_seeds(asset, src, seeds, models, rcfg, obj, rng_seed, prep if src != "random" else "", raw,
+                                   info)
     return rows
 
 
@@ -216,8 +230,14 @@ def table2(rows: list[dict]) -> list[str]:
     return out
 
 
-COLUMNS = ("seeds/obj", "palm", "pen", "pen>2", "tbl", "narrow", "miss", "open", "spread", "FC raw", "FC ref",
-           "cont ref", "dpos", "drot", "dq")
+COLUMNS = ("seeds/obj", "palm", "pen", "pen>2", "tbl", "rep", "fail", "narrow", "miss", "open", "spread", "FC raw",
+           "FC ref", "cont ref", "dpos", "drot", "dq")
+
+
+def _share(r: list[dict], test) -> float:
+    """% of rows with the seed-filter keys for which ``test(row)`` holds; nan when none has them."""
+    r = [x for x in r if "filter_shift_mm" in x]
+    return 100 * float(np.mean([bool(test(x)) for x in r])) if r else float("nan")
 
 
 def _group_line(name: str, r: list[dict]) -> str:
@@ -226,6 +246,7 @@ def _group_line(name: str, r: list[dict]) -> str:
         objs[x["object_id"]].append(np.asarray(x["normal"]))
     vals = [len(r) / len(objs), np.mean([x["palm_mm"] for x in r]), np.mean([x["raw_pen_mm"] for x in r]),
             100 * np.mean([x["raw_pen_mm"] > 2 for x in r]), 100 * np.mean([x["below_table"] for x in r]),
+            _share(r, lambda x: x["filter_shift_mm"] > 0), _share(r, lambda x: not x["filter_passed"]),
             np.mean([x["narrow_deg"] for x in r]), np.mean([x["miss_mm"] for x in r]),
             np.mean([x["open_mm"] for x in r]), np.nanmean([spread_deg(np.stack(v)) for v in objs.values()]),
             100 * np.mean([x["raw_fc"] for x in r]), 100 * np.mean([x["ref_fc"] for x in r]),

@@ -47,3 +47,12 @@ align:                       # AlignConfig (synmandex_data/retarget/align.py), E
   scale_anchor: palm         # palm | wrist | none: where the human hand is resized to the robot's palm length
   relax: 0.5                 # blend toward the open pre-grasp pose (0 keeps theta^0)
   iters: 8
+seed_filter:                 # SeedFilterConfig (synmandex_data/retarget/seedfilter.py): robot-side check after retargeting
+  enabled: true              # the bigger robot hand at the human's pose can start inside the object / under the table
+  oversample: 2              # generate / seed_quality draw oversample x n_seeds pre-grasps; n_seeds are kept
+  max_penetration: 0.002     # m, deepest collision sphere inside the object (grid SDF) for a hand to pass
+  table_clearance: 0.0       # m, lowest sphere surface above the table for a hand to pass
+  repair: true               # move a failing hand by the smallest passing shift (joints kept) ...
+  max_backoff: 0.06          # m, ... back along its palm normal (the approach) up to this
+  max_lift: 0.04             # m, ... and up along the table normal up to this
+  steps: 13                  # samples per shift axis (13 x 13 grid)

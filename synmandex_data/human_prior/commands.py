@@ -222,11 +222,15 @@ class SampleJob:
 
 def sample_prior(cfg) -> dict:
     """Sample pre-grasps for the selected objects from a checkpoint; one records npz per object in
-    ``out_dir`` plus ``summary.json`` (counts, objects skipped and why). Returns the summary."""
+    ``out_dir`` plus ``summary.json`` (counts, objects skipped and why). Returns the summary.
+    ``n x seed_oversample`` records are written per object (config ``seed_oversample``, default 1)."""
     from synmandex_data.runner import FilesDone, ObjectSelection, RunConfig, run_objects, write_json
 
     c = plain(cfg)
     scfg = SampleConfig.from_dict({k: c.get(k) for k in SampleConfig.__dataclass_fields__ if k in c})
+    # Robot seed filter headroom: n x seed_oversample records per object; `retarget` writes their seeds
+    # passing first (retarget.seed_filter) and `refine init=seeds n_seeds=n` reads the first n.
+    scfg.n = int(scfg.n) * int(c.get("seed_oversample", 1) or 1)
     out = Path(c["out_dir"])
     device = str(c.get("device", "cpu"))
     cached_prior(c["checkpoint"], c.get("bps"), device)  # a bad checkpoint fails here, before any worker

@@ -35,6 +35,7 @@ from synmandex_envs.robots.spec import HandSpec, load_builtin
 
 from .align import AlignConfig
 from .geort import GeoRTConfig, GeoRTRetargeter, find_real_motion, load_motion, load_or_train
+from .seedfilter import FilterResult, SeedFilterConfig, filter_geometry, filter_seeds
 from .seeds import retarget_pregrasps
 from .selfcollision import SelfCollisionModel
 
@@ -49,7 +50,8 @@ class RetargetConfig:
     ``bimanual`` (only complete left + right pairs, as two-hand seeds), provenance ``source``,
     ``device``, g_psi cache folder (None: ``$SYNMANDEX_CACHE_DIR/retarget``), ``real_motion``
     (None: the ../shared human motion when present; False: synthesized only; or a path),
-    ``collision_tol`` (m, seed self-collision depth counted in the summary), g_psi and Eq. 3 settings."""
+    ``collision_tol`` (m, seed self-collision depth counted in the summary), g_psi and Eq. 3 settings,
+    and the robot-side ``seed_filter`` (:mod:`.seedfilter`: penetration / table check and repair)."""
 
     hands: list[str] = field(default_factory=lambda: ["xhand_right"])
     bimanual: bool = False
@@ -60,6 +62,7 @@ class RetargetConfig:
     collision_tol: float = 0.005
     geort: GeoRTConfig = field(default_factory=GeoRTConfig)
     align: AlignConfig = field(default_factory=AlignConfig)
+    seed_filter: SeedFilterConfig = field(default_factory=SeedFilterConfig)
 
     @classmethod
     def from_dict(cls, d: dict) -> "RetargetConfig":
@@ -69,6 +72,7 @@ class RetargetConfig:
         d["hands"] = [str(h) for h in d.get("hands", ["xhand_right"])]
         d["geort"] = GeoRTConfig.from_dict(d.get("geort"))
         d["align"] = AlignConfig.from_dict(d.get("align"))
+        d["seed_filter"] = SeedFilterConfig.from_dict(d.get("seed_filter"))
         return cls(**d)
 
     def specs(self) -> dict[str, HandSpec]:
@@ -131,16 +135,35 @@ def usable_records(records: Sequence, sides: Sequence[str], bimanual: bool) -> l
     return [r for r in records if r.pair_id >= 0 and sides_of[(r.object_id, r.pair_id)] == {"left", "right"}]
 
 
-def retarget_object(records: Sequence, models: RetargetModels, cfg: RetargetConfig, rng_seed: int) -> list[RobotSeed]:
+def retarget_object(records: Sequence, models: RetargetModels, cfg: RetargetConfig, rng_seed: int,
+                    geometry: tuple | None = None, n: int | None = None) -> list[RobotSeed]:
     """One object's HumanPreGrasp records (object frame) -> RobotSeeds for ``cfg.hands`` (object
     frame, m, wxyz, rad), after :func:`usable_records`; [] when none is usable. ``rng_seed`` goes
-    into the provenance (retargeting is deterministic)."""
+    into the provenance (retargeting is deterministic). ``geometry``: (``ObjectGeometry``, grasp
+    hand models) of the object (:func:`.seedfilter.filter_geometry`): the seeds then pass
+    ``cfg.seed_filter`` (checked, repaired, passing first; see :func:`filter_retargeted`). ``n``:
+    keep the first n (None: all)."""
+    seeds = _retarget_all(records, models, cfg, rng_seed)
+    if geometry is None or not cfg.seed_filter.enabled:
+        return seeds if n is None else seeds[: int(n)]
+    return filter_retargeted(seeds, geometry, cfg, n).seeds
+
+
+def _retarget_all(records: Sequence, models: RetargetModels, cfg: RetargetConfig, rng_seed: int) -> list[RobotSeed]:
     recs = usable_records(records, list(models.specs), cfg.bimanual)
     if not recs:
         return []
     retargeters = {side: models.retargeter(side) for side in sorted({r.side for r in recs})}
     return retarget_pregrasps(recs, models.specs, retargeters=retargeters, align_cfg=cfg.align, source=cfg.source,
                               rng_seed=int(rng_seed), pair_bimanual=cfg.bimanual, device=cfg.device)
+
+
+def filter_retargeted(seeds: Sequence[RobotSeed], geometry: tuple, cfg: RetargetConfig, n: int | None = None
+                      ) -> FilterResult:
+    """``cfg.seed_filter`` on retargeted seeds; ``geometry`` = (``ObjectGeometry``, side -> grasp
+    ``HandModel``) (the models of ``cfg.hands``)."""
+    obj, hand_models = geometry
+    return filter_seeds(seeds, hand_models, obj, cfg.seed_filter, n)
 
 
 def count_self_colliding(seeds: Sequence[RobotSeed], models: RetargetModels, tol: float) -> int:
@@ -198,14 +221,21 @@ class RetargetJob:
         for side in sorted({r.side for r in recs} & set(models.specs)):
             models.retargeter(side)  # loaded once per process: not part of the per-hand time
         t0 = time.perf_counter()
-        seeds = retarget_object(recs, models, self.cfg, seed)
+        seeds = _retarget_all(recs, models, self.cfg, seed)
         seconds = time.perf_counter() - t0
         if not seeds:
             raise SkipObject(f"no pre-grasp records usable for hands {self.cfg.hands} (bimanual={self.cfg.bimanual})")
+        # Every seed is written, those passing the seed filter first: `refine init=seeds n_seeds=N`
+        # reads the first N (sample N x seed_filter.oversample pre-grasps for N passing ones).
+        report = {}
+        if self.cfg.seed_filter.enabled:
+            res = filter_retargeted(seeds, filter_geometry(ref.load(), hands=self.cfg.hands, device=self.cfg.device),
+                                    self.cfg)
+            seeds, report = res.seeds, res.report()
         hands = sum(len(s.poses) for s in seeds)
         colliding = count_self_colliding(seeds, models, self.cfg.collision_tol)
         write_json(Path(self.out_dir) / f"{ref.object_id}.json", [s.to_dict() for s in seeds])
-        return {"records": hands, "seeds": len(seeds), "seconds": seconds, "colliding": colliding}
+        return {"records": hands, "seeds": len(seeds), "seconds": seconds, "colliding": colliding, "filter": report}
 
 
 def _selected(all_ids: list[str], c: dict) -> tuple[list[str], dict[str, str]]:
@@ -242,13 +272,16 @@ def main(cfg: Any) -> dict:
     ids, skipped = _selected(sorted({r.object_id for r in all_records}), c)
     out = Path(c.get("out_dir", "outputs/seeds"))
     out.mkdir(parents=True, exist_ok=True)
-    report = run_objects(RetargetJob(str(c["records"]), rcfg, str(out)), [ObjectRef(o) for o in ids], run,
+    report = run_objects(RetargetJob(str(c["records"]), rcfg, str(out)), [ObjectRef(o, c.get("object_dir")) for o in ids], run,
                          is_done=FilesDone(str(out)), skipped=skipped, desc="retarget")
     res = report.results
     hands_done = sum(r["records"] for r in res.values())
     seconds = sum(r["seconds"] for r in res.values())
     summary: dict[str, Any] = {
-        "objects": {o: {"records": r["records"], "seeds": r["seeds"]} for o, r in res.items()},
+        "objects": {o: {"records": r["records"], "seeds": r["seeds"], "filter": r.get("filter", {})}
+                    for o, r in res.items()},
+        "seed_filter": {k: sum(r.get("filter", {}).get(k, 0) for r in res.values())
+                        for k in ("seeds_in", "pass_as_given", "pass", "repaired")},
         "records": hands_done, "seeds": sum(r["seeds"] for r in res.values()), "bimanual": rcfg.bimanual,
         "records_dropped": len(all_records) - len(records), "done_before": len(report.done_before),
         "ms_per_hand": 1000.0 * seconds / hands_done if hands_done else float("nan"),

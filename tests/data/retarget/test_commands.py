@@ -43,3 +43,31 @@ def test_retarget_command_writes_seed_json_refine_can_read(tmp_path, pregrasp):
     assert [s.side for s in seeds] == ["both"]
     # mug_000 has no left + right pair: skipped with its reason, the run goes on.
     assert "mug_000" in summary["run"]["skipped"] and "no pre-grasp records usable" in summary["run"]["skipped"]["mug_000"]
+
+
+def test_retarget_command_applies_the_seed_filter_against_refinement_geometry(tmp_path, pregrasp):
+    """The written seeds are the unfiltered ones checked / repaired / ordered by ``seed_filter`` against
+    the geometry refinement uses (``filter_geometry``), and the summary counts them."""
+    from synmandex_data.grasp.refine import load_seeds
+    from synmandex_data.retarget.seedfilter import SeedFilterConfig, filter_geometry, filter_seeds
+    from synmandex_envs.objects.source import load_object
+
+    recs = [pregrasp("right", "bottle_000", seed=s) for s in range(6)]
+    save_records(tmp_path / "recs.npz", recs)
+    base = [f"records={tmp_path / 'recs.npz'}", f"cache_dir={tmp_path / 'cache'}", "real_motion=false", "geort.steps=2",
+            "++geort.n_synthetic=64", "++geort.n_reachable=128", "++geort.chamfer_points=32", "++geort.hidden=[16]",
+            "align.iters=2"]
+    main(load_config("retarget", base + [f"out_dir={tmp_path / 'raw'}", "seed_filter.enabled=false"]))
+    summary = main(load_config("retarget", base + [f"out_dir={tmp_path / 'flt'}", "seed_filter.max_backoff=0.03"]))
+    raw = load_seeds(tmp_path / "raw", "bottle_000")
+    got = load_seeds(tmp_path / "flt", "bottle_000")
+    obj, models = filter_geometry(load_object("bottle_000"), hands=["xhand_right"])
+    want = filter_seeds(raw, models, obj, SeedFilterConfig(max_backoff=0.03))
+    assert len(got) == len(raw) == 6
+    assert [s.provenance.seed_index for s in got] == [s.provenance.seed_index for s in want.seeds]
+    for a, b in zip(got, want.seeds):
+        np.testing.assert_allclose(a.poses[0].position, b.poses[0].position, atol=1e-6)
+    rep = want.report()
+    assert summary["seed_filter"] == {k: rep[k] for k in ("seeds_in", "pass_as_given", "pass", "repaired")}
+    assert summary["objects"]["bottle_000"]["filter"]["seeds_in"] == 6
+    assert rep["pass_as_given"] < rep["seeds_in"]  # these records do give failing hands (1 repaired, 1 not)
