@@ -1,0 +1,106 @@
+"""Arm-aware pairing of one-hand grasps (synmandex_data/execute/pairs.py): greedy matching, config, and
+the real pre-pairing + two-hand IK on the Lift env's robot with grasps whose reachability is known."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from synmandex_data.execute.pairs import PairingConfig, PairingError, arm_reach_points, match
+
+
+def test_match_is_greedy_by_score_uses_each_grasp_once_and_orders_yaws_by_cost():
+    inf = np.inf
+    cost = np.full((3, 2, 2), inf)  # (yaw, left, right)
+    cost[0, 0, 0], cost[2, 0, 0] = 0.9, 0.4  # pair (0, 0) at yaws 0 and 2, cheaper at 2
+    cost[1, 1, 0] = 0.5
+    cost[1, 1, 1] = 0.7
+    score = np.array([[1.0, 0.0], [2.0, 0.5]])
+    assert match(cost, score, set(), set(), set()) == [(1, 0, [1])]  # (1, 0) best; (0, 0)/(1, 1) then blocked
+    # (1, 0) banned: (0, 0) and (1, 1) are both free
+    assert match(cost, score, {(1, 0)}, set(), set()) == [(0, 0, [2, 0]), (1, 1, [1])]
+    # hands already paired are not matched again
+    assert match(cost, score, set(), {1}, set()) == [(0, 0, [2, 0])]
+    assert match(np.full((3, 2, 2), inf), score, set(), set(), set()) == []
+
+
+def test_config_is_validated_and_reach_points_are_the_shoulders():
+    assert PairingConfig.from_dict(None).mode == "joint"
+    with pytest.raises(PairingError, match="mode"):
+        PairingConfig.from_dict({"mode": "greedy"})
+    with pytest.raises(PairingError, match="unknown"):
+        PairingConfig.from_dict({"modes": "joint"})
+    pts = arm_reach_points((0.1, 0.0))
+    assert pts["left"][1] > 0 > pts["right"][1]  # the left arm stands on +y
+    np.testing.assert_allclose(pts["left"], [-0.7, 0.3, 0.1625], atol=1e-3)
+
+
+def _grasp(side: str, world_from_root: np.ndarray, joints: np.ndarray, world_from_object: np.ndarray, q1: float,
+           index: int):
+    from synmandex_data.execute.keyframes import matrix_to_pq
+    from synmandex_data.grasp.metrics import GraspMetrics
+    from synmandex_data.records import HandPose, Provenance, RefinedGrasp
+
+    pq = matrix_to_pq(np.linalg.inv(world_from_object) @ world_from_root)
+    pose = HandPose(side, pq[:3], pq[3:], np.asarray(joints, dtype=np.float64), f"xhand_{side}")
+    return RefinedGrasp([pose], GraspMetrics(q1, 0.0, 4, True, True), None, Provenance("ball_006", "random", index, 0))
+
+
+@pytest.mark.slow
+def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_configuration():
+    """Grasps made from the home pose's hand roots, the object between them: the home left + home right
+    hands pair (at yaw 0, where each hand is on its own arm's side); a left grasp placed where the right
+    hand is (higher Q1, so matched first if it were compatible) overlaps the right hand at every yaw and
+    is never paired."""
+    import torch
+
+    from synmandex_data.execute.ik import _robot
+    from synmandex_data.execute.keyframes import object_world_pose
+    from synmandex_data.execute.pairs import compatible, pair_and_solve, side_branches
+    from synmandex_data.execute.phases import hand_slices
+    from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
+    from synmandex_data.records import FailureReason
+    from synmandex_data.runner import ObjectSelection
+    from synmandex_data.tasks.pairing import hand_clearance
+
+    torch.set_num_threads(1)
+    robot = _robot("cpu", torch.float64, True)
+    from synmandex_envs.robots.bimanual import arm_home_pose
+
+    q_home = arm_home_pose().astype(np.float64)
+    poses = robot.kin.link_poses(robot.t(q_home)[None])[0].numpy()
+    roots = {s: poses[int(i)] for s, i in zip(("left", "right"), robot.root_idx.tolist())}
+    ref = ObjectSelection.from_config({"object_ids": ["ball_006"]}).resolve()[0][0]
+    asset = ref.load()
+    mid = 0.5 * (roots["left"][:2, 3] + roots["right"][:2, 3])
+    cfg = ExecuteConfig.from_dict({"object_xy": mid.tolist(), "yaws": [0.0, 1.5708, 3.1416], "ik_yaws": 2,
+                                   "record": False, "ik": {"num_seeds": 32}})
+    w_obj = object_world_pose(asset.rest_pose.position, asset.rest_pose.quaternion, cfg.object_xy, 0.0)
+    joints = {s: q_home[hand_slices(s)[1]] for s in ("left", "right")}
+    left = [_grasp("left", roots["right"], joints["left"], w_obj, 0.9, 0),  # on the right arm's side
+            _grasp("left", roots["left"], joints["left"], w_obj, 0.1, 1)]
+    right = [_grasp("right", roots["right"], joints["right"], w_obj, 0.2, 0)]
+    executor = ObjectExecutor(asset, cfg, object_dir=ref.object_dir)
+    try:
+        bl = [side_branches(executor, g, "left", 2, 0) for g in left]
+        br = [side_branches(executor, g, "right", 2, 0) for g in right]
+        assert bl[1].ok[0].any() and br[0].ok[0].any()  # each home hand alone is reachable at yaw 0
+        cost = compatible(executor, bl, br, left[0], 0, PairingConfig().hand_margin)
+        # yaw 0: the home pair is compatible (cost = its farthest joint from home: ~0); the misplaced
+        # left hand is not (its arm / hand runs into the right's); yaw pi swaps the sides: arms cross
+        assert np.isfinite(cost[0, 1, 0]) and cost[0, 1, 0] < 1e-3
+        assert not np.isfinite(cost[:, 0, 0]).any() and not np.isfinite(cost[2, 1, 0])
+        pairs, unpaired = pair_and_solve(executor, left, right, PairingConfig(mode="arm_aware"), seed=0)
+    finally:
+        executor.close()
+    assert [(p.left, p.right) for p in pairs] == [(1, 0)]
+    p = pairs[0]
+    assert p.sol.failure is None and p.keyframe.object_yaw == 0.0
+    q = np.asarray(p.sol.q)
+    assert executor.collision.is_collision_free(q[None], None, executor.ik_cfg.margins)[0]
+    assert hand_clearance(executor.collision, q[None])[0] >= PairingConfig().hand_margin
+    hands = p.keyframe.hands
+    assert hands["left"].world_from_root[1, 3] > cfg.object_xy[1] > hands["right"].world_from_root[1, 3]
+    assert [pose.side for pose in p.grasp.poses] == ["left", "right"]
+    assert set(unpaired) == {("left", 0)}
+    why, last = unpaired[("left", 0)]
+    assert why in (FailureReason.arm_collision, FailureReason.ik_unreachable) and last is None
