@@ -48,9 +48,10 @@ def _grasp(side: str, world_from_root: np.ndarray, joints: np.ndarray, world_fro
 @pytest.mark.slow
 def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_configuration():
     """Grasps made from the home pose's hand roots, the object between them: the home left + home right
-    hands pair (at yaw 0, where each hand is on its own arm's side); a left grasp placed where the right
-    hand is (higher Q1, so matched first if it were compatible) overlaps the right hand at every yaw and
-    is never paired."""
+    hands pair (at yaw 0, where each hand is on its own arm's side); a left grasp moved 15 cm toward the
+    right hand, past the object's centre line (reachable by the left arm alone at yaw 0, higher Q1, so
+    matched first if it were compatible) collides with the right arm / hand in the merged configuration
+    at every yaw and is never paired."""
     import torch
 
     from synmandex_data.execute.ik import _robot
@@ -76,17 +77,18 @@ def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_co
                                    "record": False, "ik": {"num_seeds": 32}})
     w_obj = object_world_pose(asset.rest_pose.position, asset.rest_pose.quaternion, cfg.object_xy, 0.0)
     joints = {s: q_home[hand_slices(s)[1]] for s in ("left", "right")}
-    left = [_grasp("left", roots["right"], joints["left"], w_obj, 0.9, 0),  # on the right arm's side
-            _grasp("left", roots["left"], joints["left"], w_obj, 0.1, 1)]
+    crossed = roots["left"].copy()
+    crossed[1, 3] = roots["right"][1, 3] + 0.15  # 5 cm past the centre line, on the right arm's side
+    left = [_grasp("left", crossed, joints["left"], w_obj, 0.9, 0), _grasp("left", roots["left"], joints["left"], w_obj, 0.1, 1)]
     right = [_grasp("right", roots["right"], joints["right"], w_obj, 0.2, 0)]
     executor = ObjectExecutor(asset, cfg, object_dir=ref.object_dir)
     try:
         bl = [side_branches(executor, g, "left", 2, 0) for g in left]
         br = [side_branches(executor, g, "right", 2, 0) for g in right]
-        assert bl[1].ok[0].any() and br[0].ok[0].any()  # each home hand alone is reachable at yaw 0
+        assert bl[0].ok[0].any() and bl[1].ok[0].any() and br[0].ok[0].any()  # each alone is reachable at yaw 0
         cost = compatible(executor, bl, br, left[0], 0, PairingConfig().hand_margin)
-        # yaw 0: the home pair is compatible (cost = its farthest joint from home: ~0); the misplaced
-        # left hand is not (its arm / hand runs into the right's); yaw pi swaps the sides: arms cross
+        # yaw 0: the home pair is compatible (cost = its farthest joint from home: ~0); the crossed left
+        # hand is not (its arm / hand runs into the right's); yaw pi swaps the sides: arms cross
         assert np.isfinite(cost[0, 1, 0]) and cost[0, 1, 0] < 1e-3
         assert not np.isfinite(cost[:, 0, 0]).any() and not np.isfinite(cost[2, 1, 0])
         pairs, unpaired = pair_and_solve(executor, left, right, PairingConfig(mode="arm_aware"), seed=0)
@@ -103,4 +105,4 @@ def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_co
     assert [pose.side for pose in p.grasp.poses] == ["left", "right"]
     assert set(unpaired) == {("left", 0)}
     why, last = unpaired[("left", 0)]
-    assert why in (FailureReason.arm_collision, FailureReason.ik_unreachable) and last is None
+    assert why == FailureReason.arm_collision and last is None  # reachable alone, no partner fits beside it
