@@ -49,10 +49,11 @@ align:                       # AlignConfig (synmandex_data/retarget/align.py), E
   iters: 8
 seed_filter:                 # SeedFilterConfig (synmandex_data/retarget/seedfilter.py): robot-side check after retargeting
   enabled: true              # the bigger robot hand at the human's pose can start inside the object / under the table
-  oversample: 2              # generate / seed_quality draw oversample x n_seeds pre-grasps; n_seeds are kept
+  oversample: 4              # generate / seed_quality draw oversample x n_seeds pre-grasps; n_seeds are kept:
+                             #   passing as given first, then repaired, then the least failing
   max_penetration: 0.002     # m, deepest collision sphere inside the object (grid SDF) for a hand to pass
   table_clearance: 0.0       # m, lowest sphere surface above the table for a hand to pass
-  repair: true               # move a failing hand by the smallest passing shift (joints kept) ...
+  repair: true               # top-up: move a failing hand by the smallest passing shift (joints kept) ...
   max_backoff: 0.06          # m, ... back along its palm normal (the approach) up to this
   max_lift: 0.04             # m, ... and up along the table normal up to this
   steps: 13                  # samples per shift axis (13 x 13 grid)

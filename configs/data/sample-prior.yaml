@@ -7,7 +7,7 @@ object_ids: null        # explicit list (overrides split / n_objects)
 object_dir: null        # a mesh folder instead of the manifest (one object per sub-folder or mesh file)
 out_dir: outputs/human_prior/samples_${split}
 n: 32                   # candidates per object refinement gets (refine init=seeds n_seeds=n)
-seed_oversample: 2      # records written = n x this: retarget's seed_filter (retarget.yaml) orders the robot
+seed_oversample: 4      # records written = n x this: retarget's seed_filter (retarget.yaml) orders the robot
                         #   seeds passing first, refine reads the first n (1: exactly n records, no headroom)
 ddim_steps: 20          # 0 = full ancestral DDPM
 side: null              # null = any; or left / right

@@ -15,9 +15,14 @@ hands under the table). Per hand of a seed (object frame, m):
   human's approach), ``up`` the table normal, ``s`` in ``[0, max_backoff]`` and ``u`` in
   ``[0, max_lift]`` (``steps`` samples each, smallest ``|shift|`` first); a hand no shift repairs
   keeps its pose;
-- :func:`filter_seeds` then orders the seeds: passing ones first (in their order), then the others
-  by least violation, and keeps ``n``. Callers draw ``oversample`` x n pre-grasps (:func:`draw_count`)
-  so that refinement still gets ``n`` candidates.
+- :func:`filter_seeds` then orders the seeds: those passing as given first (in their order), then
+  the repaired ones (in their order), then the others by least violation, and keeps ``n``. Callers
+  draw ``oversample`` x n pre-grasps (:func:`draw_count`) so that refinement still gets ``n``
+  candidates, repaired ones only where too few pass as given.
+
+Measured (``benchmarks/seed_quality.py``, box / pitcher / binoculars / bowl x 32, XHand right,
+docs/refine_heldout_summary.md): dropping failing seeds beats repairing them (FC 26.6 % vs 21.1 %,
+19.5 % unfiltered), so repair is the top-up, not the first choice.
 
 Config: ``seed_filter`` of ``configs/data/retarget.yaml`` (:class:`SeedFilterConfig`).
 """
@@ -45,7 +50,7 @@ class SeedFilterConfig:
     """See the module docstring. Lengths in m; ``oversample`` >= 1 pre-grasps drawn per kept seed."""
 
     enabled: bool = True
-    oversample: int = 2
+    oversample: int = 4
     max_penetration: float = 0.002
     table_clearance: float = 0.0
     repair: bool = True
@@ -147,9 +152,9 @@ def _moved(seed: RobotSeed, side: str, root: torch.Tensor) -> RobotSeed:
 def filter_seeds(seeds: Sequence[RobotSeed], models: Mapping, obj, cfg: SeedFilterConfig, n: int | None = None
                  ) -> FilterResult:
     """Check, repair and order ``seeds`` (the hands of ``models``: side -> grasp ``HandModel``;
-    ``obj``: the refinement's ``ObjectGeometry``) and keep ``n`` (None: all): passing seeds in their
-    order, then the others by least excess. A seed passes when every hand does. Disabled: the first
-    ``n`` as given."""
+    ``obj``: the refinement's ``ObjectGeometry``) and keep ``n`` (None: all): seeds passing as given
+    in their order, then repaired ones in their order, then the others by least excess. A seed
+    passes when every hand does. Disabled: the first ``n`` as given."""
     from synmandex_data.grasp.init import InitError, seeds_to_tensors
 
     seeds = list(seeds)
@@ -175,8 +180,10 @@ def filter_seeds(seeds: Sequence[RobotSeed], models: Mapping, obj, cfg: SeedFilt
         for i in torch.nonzero(moved.norm(dim=-1) > 0).flatten().tolist():
             out[i] = _moved(out[i], side, new_root[i])
     passed = excess <= 0
-    order = np.concatenate([np.flatnonzero(passed), np.flatnonzero(~passed)[np.argsort(excess[~passed], kind="stable")]])
-    order = order[:n]
+    as_given = passed & (shift == 0)
+    repaired = passed & (shift > 0)
+    order = np.concatenate([np.flatnonzero(as_given), np.flatnonzero(repaired),
+                            np.flatnonzero(~passed)[np.argsort(excess[~passed], kind="stable")]])[:n]
     return FilterResult([out[i] for i in order], 1e3 * depth, 1e3 * below, 1e3 * shift, passed, order)
 
 

@@ -117,7 +117,10 @@ def test_filter_keeps_passing_seeds_first_in_order_and_repaired_ones_moved(float
     assert passes.sum() >= 4 and not passes.all()
     res = filter_seeds(seeds, {"right": hand}, obj, cfg, n=len(seeds))
     k = int(passes.sum())
-    assert res.order[:k].tolist() == np.flatnonzero(passes).tolist()  # passing first, in their order
+    given = (d <= 0.002).numpy()
+    assert 0 < given.sum() < k
+    # passing as given first, then repaired, each in their order; then the failing ones
+    assert res.order[:k].tolist() == np.flatnonzero(given).tolist() + np.flatnonzero(passes & ~given).tolist()
     assert sorted(res.order.tolist()) == list(range(len(seeds)))
     for j, i in enumerate(res.order):
         np.testing.assert_allclose(res.seeds[j].poses[0].position, new[i, :3, 3].double().numpy(), atol=1e-6)
@@ -130,8 +133,7 @@ def test_filter_keeps_passing_seeds_first_in_order_and_repaired_ones_moved(float
     assert [s.provenance for s in filter_seeds(seeds, {"right": hand}, obj, cfg, n=3).seeds] == \
         [seeds[i].provenance for i in res.order[:3]]
     off = filter_seeds(seeds, {"right": hand}, obj, SeedFilterConfig(max_penetration=0.002, repair=False), n=len(seeds))
-    as_given = (d <= 0.002).numpy()
-    assert off.order[:int(as_given.sum())].tolist() == np.flatnonzero(as_given).tolist()
+    assert off.order[:int(given.sum())].tolist() == np.flatnonzero(given).tolist()
     for j, i in enumerate(off.order):
         np.testing.assert_allclose(off.seeds[j].poses[0].position, seeds[i].poses[0].position)
     disabled = filter_seeds(seeds, {"right": hand}, obj, SeedFilterConfig(enabled=False), n=4)
