@@ -136,31 +136,39 @@ class GenerateJob:
                 timings[key] = timings.get(key, 0.0) + v
         return (out[0], out[1]), timings
 
-    def _retarget(self, records, seed: int, source: str):
+    def _retarget(self, records, seed: int, source: str, asset=None):
         from synmandex_data.retarget.commands import RetargetConfig, retarget_models, retarget_object
+        from synmandex_data.retarget.seedfilter import filter_geometry
 
         rcfg = RetargetConfig.from_dict({**self.retarget, "hands": list(self.hands), "bimanual": self.bimanual,
                                          "source": source})
-        return retarget_object(records, retarget_models(rcfg), rcfg, seed)[: int(self.n_seeds)]
+        # Robot-side seed filter (retarget.seed_filter): penetration / table checked and repaired
+        # against the geometry refinement uses, passing seeds first, n_seeds kept.
+        geometry = filter_geometry(asset, self.refine, self.hands, self.device) \
+            if asset is not None and rcfg.seed_filter.enabled else None
+        return retarget_object(records, retarget_models(rcfg), rcfg, seed, geometry, int(self.n_seeds))
 
     def _taxonomy_seeds(self, asset, seed: int):
         """Seeds from the taxonomy synthesizer itself (the prior's training corpus, no model)."""
         from synmandex_data.human_prior.corpus import synthesize_object
 
         synth = dict(self.prior.get("taxonomy") or {})
-        return self._retarget(synthesize_object(asset, synth or None, rng=seed), seed, "taxonomy")
+        return self._retarget(synthesize_object(asset, synth or None, rng=seed), seed, "taxonomy", asset)
 
     def _prior_seeds(self, asset, seed: int):
         from synmandex_data.human_prior.commands import SampleConfig, cached_prior, sample_object
 
         prior = cached_prior(str(self.prior["checkpoint"]), dict(self.prior.get("bps") or {}), self.device)
         sides = sorted({h.split("_")[-1] for h in self.hands})
-        base = {k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps", "taxonomy")} | {"n": int(self.n_seeds)}
+        from synmandex_data.retarget.seedfilter import SeedFilterConfig, draw_count
+
+        n = draw_count(self.n_seeds, SeedFilterConfig.from_dict(self.retarget.get("seed_filter")))  # filter keeps n_seeds
+        base = {k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps", "taxonomy")} | {"n": n}
         if len(sides) == 1:
             records = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": sides[0]}), seed)
         else:
             records = paired_samples(prior, asset, base, seed)
-        return self._retarget(records, seed, self.source)
+        return self._retarget(records, seed, self.source, asset)
 
 
 def paired_samples(prior, asset, base: dict, seed: int) -> list:
