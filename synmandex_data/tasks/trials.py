@@ -217,6 +217,8 @@ class ObjectTrials:
         except SimulationError:
             return LiftOutcome(kf, False, "sim_unstable", "lift_rollout")
         qpos_end = u.agent.get_qpos_ordered()[0].cpu().numpy()  # read before a reference run resets the env
+        # each hand's own simulated contacts in the possession state (the holder check), read before it too
+        closure = {s: self.final_force_closure(u, s) for s in ("left", "right")} if protocol.bimanual else None
         failure, max_lift = classify(np.array(track), plan.phase, self.admission)
         if failure is not None and failure.value == "disturbed_before_grasp":
             # an object that rolls or settles by itself (measured: ball_006 1.3 cm / 11 deg in 60 steps with
@@ -234,8 +236,8 @@ class ObjectTrials:
                            targets=plan.actions[-1], object_id=self.asset.object_id,
                            extras={"object_yaw": float(kf.object_yaw), "seed": int(seed)})
         out = LiftOutcome(kf, True, None, "valid", max_lift, state, plan, frames)
-        if protocol.bimanual:  # each hand's own simulated contacts in the possession state (the holder check)
-            out.timings["possession_closure"] = {s: self.final_force_closure(u, s) for s in ("left", "right")}
+        if closure is not None:
+            out.timings["possession_closure"] = closure
         return out
 
     def _still_track(self, env, kf: Keyframe, plan: ArmHandPlan, seed: int) -> np.ndarray:
