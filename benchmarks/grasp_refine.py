@@ -4,7 +4,9 @@
 Per object: SDF + surface samples are built first (not timed: cached per object in a real run),
 random seeds are drawn, ``GraspOptimizer.run`` is timed (``--repeats`` runs, median), then the
 Table-2 metrics of the refined batch (exact SDF near the surface + Q1 of the active contacts)
-are timed. Peak memory is the process's maximum resident set size.
+are timed and printed (FC %, contact %, pen. mm = mean over candidates of the max sphere depth
+against the exact SDF, as refine reports them), with the SDF build (or cache load) time.
+Peak memory is the process's maximum resident set size.
 
 ``--workers 2`` runs the same object list in two spawned processes at once (one per core, as
 ``refine workers=2`` does) and adds their rates: the machine's throughput with both cores busy.
@@ -34,7 +36,9 @@ from synmandex_envs.objects import get_object
 
 def bench_object(object_id: str, cfg, models, device, repeats: int) -> dict:
     asset = get_object(object_id)
+    t0 = time.perf_counter()
     obj = object_geometry(asset, cfg, device)
+    build_s = time.perf_counter() - t0  # SDF build (or cache load) + surface samples
     seeds = random_seeds(models, asset.mesh, obj, object_id, int(cfg.n_seeds), 0,
                          RandomInitConfig(**OmegaConf.to_container(cfg.init_random)))
     init = seeds_to_tensors(seeds, models)
@@ -60,7 +64,9 @@ def bench_object(object_id: str, cfg, models, device, repeats: int) -> dict:
     n = int(cfg.n_seeds)
     return {"object": object_id, "steps": res.steps, "opt_s": statistics.median(runs),
             "grasps_per_s": n / statistics.median(runs), "metrics_s": metric_s,
-            "q1_per_s": len(sets) / max(q1_s, 1e-9), "fc_pct": 100 * sum(m.force_closure for m in metrics) / n}
+            "q1_per_s": len(sets) / max(q1_s, 1e-9), "fc_pct": 100 * sum(m.force_closure for m in metrics) / n,
+            "contact_pct": 100 * sum(m.contact_success for m in metrics) / n,
+            "pen_mm": 1e3 * statistics.fmean(m.max_penetration_m for m in metrics), "build_s": build_s}
 
 
 def run_objects(objects: list[str], seeds: int, threads: int, device_name: str, repeats: int,
@@ -104,7 +110,8 @@ def main() -> None:
         for r in rows:
             print(f"[worker {w}] {r['object']:12s} steps {r['steps']:4d}  optimize {r['opt_s']:7.2f} s  "
                   f"{r['grasps_per_s']:7.1f} grasps/s  metrics {r['metrics_s']:6.2f} s  Q1 {r['q1_per_s']:7.1f} /s  "
-                  f"FC {r['fc_pct']:.1f} %")
+                  f"FC {r['fc_pct']:.1f} %  contact {r['contact_pct']:.1f} %  pen. {r['pen_mm']:.2f} mm  "
+                  f"SDF build/load {r['build_s']:.1f} s")
         rate = len(rows) * args.seeds / sum(r["opt_s"] for r in rows)
         rates.append(rate)
         print(f"[worker {w}] {rate:.1f} optimized grasps/s; peak RSS {peak_mb:.0f} MB"
