@@ -99,6 +99,14 @@ class Branches:
     def reachable(self) -> bool:
         return bool(self.ok.any())
 
+    @classmethod
+    def nearest(cls, q: np.ndarray, ok: np.ndarray, home_arm: np.ndarray, joints: np.ndarray, k: int) -> "Branches":
+        """The ``k`` nearest-home branches per yaw of a closed-form table ``q`` (Y, 8, 6) / ``ok`` (Y, 8)."""
+        cost = np.where(ok, np.abs(q - home_arm).max(-1), np.inf)
+        order = np.argsort(cost, axis=1, kind="stable")[:, :k]
+        take = lambda a: np.take_along_axis(a, order[..., None] if a.ndim == 3 else order, axis=1)  # noqa: E731
+        return cls(take(q), take(ok), take(cost), np.asarray(joints, dtype=np.float64))
+
 
 @dataclass
 class PairResult:
@@ -115,16 +123,14 @@ def side_branches(executor, grasp: RefinedGrasp, side: str, k: int, seed: int) -
     """:class:`Branches` of ``grasp`` (one hand, ``side``) over ``executor.cfg.yaws``."""
     kfs, table = executor.wrist_branches(grasp, seed)
     q, ok = table[side]
-    cost = np.where(ok, np.abs(q - executor.home[hand_slices(side)[0]]).max(-1), np.inf)
-    order = np.argsort(cost, axis=1, kind="stable")[:, :k]
-    take = lambda a: np.take_along_axis(a, order[..., None] if a.ndim == 3 else order, axis=1)  # noqa: E731
-    return Branches(take(q), take(ok), take(cost), np.asarray(kfs[0].hands[side].joints, dtype=np.float64))
+    return Branches.nearest(q, ok, executor.home[hand_slices(side)[0]], kfs[0].hands[side].joints, k)
 
 
 def compatible(executor, left: list[Branches], right: list[Branches], grasp_for_points: RefinedGrasp, seed: int,
                hand_margin: float) -> np.ndarray:
     """(Y, L, R) cost (rad) of the best compatible branch combination of each (left, right) pair per
-    yaw (max over both arms of max |q - home|), inf where no combination passes the merged check."""
+    yaw (max over both arms of max |q - home|), inf where no combination passes the merged check
+    (``hand_margin = -inf``: the hand-vs-hand check off, e.g. for jointly refined hands)."""
     from .keyframes import make_keyframe
 
     rest = executor.asset.rest_pose
@@ -142,7 +148,8 @@ def compatible(executor, left: list[Branches], right: list[Branches], grasp_for_
             q[n, ra], q[n, rh] = right[j].q[y, b], right[j].joints
         kf = make_keyframe(grasp_for_points, rest.position, rest.quaternion, executor.cfg.object_xy, yaw)
         ok = executor.collision.is_collision_free(q, executor.check_points(kf, seed), executor.ik_cfg.margins)
-        ok &= hand_clearance(executor.collision, q) >= hand_margin
+        if np.isfinite(hand_margin):
+            ok &= hand_clearance(executor.collision, q) >= hand_margin
         for n in np.nonzero(ok)[0]:
             i, j, a, b = combos[n]
             out[y, i, j] = min(out[y, i, j], max(left[i].cost[y, a], right[j].cost[y, b]))

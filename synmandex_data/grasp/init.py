@@ -39,7 +39,8 @@ class RandomInitConfig:
     at ``object_xy = (0, 0)``; m), e.g. its UR5e base; the hand's roll about the approach axis then points its finger axis along
     the palm-from-base direction (projected normal to the approach), +- ``roll_jitter_deg`` uniform.
     ``side_halves``: one-hand seeds also keep to their side's y half (left +y, right -y), as
-    bimanual seeds always do."""
+    bimanual seeds always do; ``side_cone_deg``: on a half, only hull points whose outward normal is
+    within this angle (deg) of the half's table y direction (hands on the sides facing their arms)."""
 
     distance_min: float = 0.02
     distance_max: float = 0.05
@@ -51,12 +52,14 @@ class RandomInitConfig:
     reach_from: dict | None = None
     roll_jitter_deg: float = 45.0
     side_halves: bool = False
+    side_cone_deg: float | None = None
 
 
 def _hull_samples(mesh: trimesh.Trimesh, obj: ObjectGeometry, n: int, rng: np.random.Generator, min_h: float,
-                  half: float = 0.0):
+                  half: float = 0.0, cone_deg: float | None = None):
     """(n, 3) points and outward normals on the convex hull, above the table and not facing down
-    (and on one y half of the table frame when ``half`` is +-1)."""
+    (and on one y half of the table frame when ``half`` is +-1, with the outward normal within
+    ``cone_deg`` of that half's table y direction when given)."""
     hull = mesh.convex_hull
     pts, face = trimesh.sample.sample_surface(hull, max(4 * n, 256), seed=int(rng.integers(2**31)))
     nrm = hull.face_normals[face]
@@ -65,6 +68,8 @@ def _hull_samples(mesh: trimesh.Trimesh, obj: ObjectGeometry, n: int, rng: np.ra
     ok = (h > min_h) & (nrm @ up > -0.3)  # a hand cannot approach from under the table
     if half != 0.0 and obj.rest_matrix is not None:
         ok &= half * (pts @ obj.rest_matrix[1, :3]) > 0
+        if cone_deg is not None:
+            ok &= half * (nrm @ obj.rest_matrix[1, :3]) >= np.cos(np.deg2rad(float(cone_deg)))
     if ok.sum() < 1:
         ok = np.ones(len(pts), bool)
     pick = rng.choice(np.flatnonzero(ok), size=n, replace=ok.sum() < n)
@@ -140,7 +145,7 @@ def _draw_wrist_poses(model: HandModel, mesh: trimesh.Trimesh, obj: ObjectGeomet
                       cfg: RandomInitConfig, rng: np.random.Generator, half: float,
                       reach_from=None) -> tuple[torch.Tensor, torch.Tensor]:
     """``n`` random palm-facing poses and joints (no table check)."""
-    p, nrm = _hull_samples(mesh, obj, n, rng, cfg.min_point_height, half)
+    p, nrm = _hull_samples(mesh, obj, n, rng, cfg.min_point_height, half, cfg.side_cone_deg)
     approach = _tilt(-nrm, cfg.jitter_deg, rng)  # palm normal points along the approach (into the object)
     dist = rng.uniform(cfg.distance_min, cfg.distance_max, n)
     palm_world = p - approach * dist[:, None]

@@ -136,3 +136,14 @@ def test_side_halves_and_reach_from_reach_random_seeds(scene, hands):
     assert float(palm_y("left", left).min()) > 0 and float(palm_y("right", right).max()) < 0
     plain = random_seeds({"left": hands["left"]}, mesh, obj, "ball_x", 16, rng_seed=2, cfg=RandomInitConfig(jitter_deg=0.0))
     assert float(palm_y("left", plain).min()) < 0  # one hand without side_halves: anywhere
+
+
+def test_side_cone_keeps_hull_normals_near_the_sides_y_direction(scene, hands):
+    from synmandex_data.grasp.init import _hull_samples
+
+    mesh, obj = scene
+    for half in (1.0, -1.0):
+        _, nrm = _hull_samples(mesh, obj, 64, np.random.default_rng(0), 0.01, half, cone_deg=40.0)
+        assert float((half * nrm[:, 1]).min()) >= np.cos(np.deg2rad(40.0)) - 1e-9
+    _, nrm = _hull_samples(mesh, obj, 64, np.random.default_rng(0), 0.01, 1.0)
+    assert float(nrm[:, 1].min()) < np.cos(np.deg2rad(40.0))  # the half alone allows any side normal
