@@ -244,19 +244,29 @@ class _Runner:
         return rows
 
     def possession_rejected(self, p: Protocol, lift) -> bool:
-        """True when the holder check (``possession``, ``enforce``) rejects a valid lift of ``p``: the holder's
-        own simulated contacts in the possession state do not give force closure (counted as
-        ``<protocol>_holder_rejected_holder_no_possession_closure``)."""
-        if self.holder is None or not self.holder.cfg.possession or p.holder is None or not lift.valid:
+        """True when the holder check (``enforce``) rejects a valid lift of ``p`` in its possession state: the
+        holder's own simulated contacts do not give force closure (``possession``), or its executed grasp
+        alone does not keep the object in the floating-hand check (``possession_simulate``, written into
+        the lift's ``possession_closure[holder]["executed_floating"]``). Counted in the funnel as
+        ``<protocol>_holder_rejected_<reason>`` (in ``record`` mode too: what would be rejected)."""
+        cfg = None if self.holder is None else self.holder.cfg
+        if cfg is None or p.holder is None or not lift.valid or not (cfg.possession or cfg.possession_simulate):
             return False
-        from .holder import NO_POSSESSION_CLOSURE
+        from .holder import EXECUTED_UNSTABLE, NO_POSSESSION_CLOSURE
 
         closure = lift.timings.get("possession_closure", {}).get(p.holder, {})
-        if bool(closure.get("final_fc", False)):
-            return False
-        k = f"{p.name}_holder_rejected_{NO_POSSESSION_CLOSURE}"
-        self.funnel[k] = self.funnel.get(k, 0) + 1
-        return self.holder.cfg.mode == "enforce"
+        reasons = []
+        if cfg.possession and not bool(closure.get("final_fc", False)):
+            reasons.append(NO_POSSESSION_CLOSURE)
+        if cfg.possession_simulate and (not reasons or cfg.mode == "record") and "hand_pose" in closure:
+            if "executed_floating" not in closure:
+                closure["executed_floating"] = self.holder.executed_floating(closure["hand_pose"])
+            if not closure["executed_floating"]["stable"]:
+                reasons.append(EXECUTED_UNSTABLE)
+        for why in reasons[:1]:
+            k = f"{p.name}_holder_rejected_{why}"
+            self.funnel[k] = self.funnel.get(k, 0) + 1
+        return bool(reasons) and cfg.mode == "enforce"
 
     def holder_verdict(self, p: Protocol, idx: int, kf):
         """The holding hand's own closure (:mod:`.holder`) of two-hand candidate ``idx`` of protocol ``p``

@@ -18,7 +18,11 @@ The check, done on the keyframe before any simulation:
    holder's OWN simulated PhysX contacts with the lifted object in the possession state
    (:meth:`.trials.ObjectTrials.final_force_closure`, the 16 strongest contacts) must be > 0; else
    ``holder_no_possession_closure``. It judges the grasp the fingers actually formed (closing, squeeze and
-   lift move them past the keyframe's joints), not the keyframe's pads.
+   lift move them past the keyframe's joints), not the keyframe's pads;
+4. **executed floating** (``possession_simulate``) -- the SAPIEN floating-hand check of check 2 on the
+   holder's EXECUTED grasp: its palm pose relative to the object and its joint angles in the possession
+   state (:func:`executed_hand_pose`), the other hand and the arm absent; else
+   ``holder_executed_unstable``.
 
 A paired keyframe's hands were each refined as one-hand grasps, so its holder's Q1 here is that one-hand
 grasp's own Q1; a jointly refined one gets its first per-hand verdict here.
@@ -33,6 +37,7 @@ from synmandex_data.records import RefinedGrasp, RobotSeed
 NO_FORCE_CLOSURE = "holder_no_force_closure"
 FLOATING_UNSTABLE = "holder_floating_unstable"
 NO_POSSESSION_CLOSURE = "holder_no_possession_closure"
+EXECUTED_UNSTABLE = "holder_executed_unstable"
 MODES = ("off", "record", "enforce")
 
 
@@ -46,12 +51,14 @@ class HolderCheckConfig:
     ``record`` only writes the verdict into each trial row, ``off`` skips the check. ``static``: the
     keyframe's per-hand Q1 (check 1); ``simulate``: also the SAPIEN floating-hand check (2);
     ``stability``: :class:`~synmandex_data.grasp.stability.StabilityConfig` overrides (SI units);
-    ``possession``: the holder's simulated contacts after the lift (3)."""
+    ``possession``: the holder's simulated contacts after the lift (3); ``possession_simulate``: the
+    floating-hand check of the holder's executed grasp (4)."""
 
     mode: str = "enforce"
     static: bool = True
     simulate: bool = False
     possession: bool = True
+    possession_simulate: bool = False
     stability: dict = field(default_factory=dict)
 
     @classmethod
@@ -101,6 +108,18 @@ def one_hand(grasp: RefinedGrasp, side: str) -> RefinedGrasp:
     return RefinedGrasp(poses, None, None, grasp.provenance, {})
 
 
+def executed_hand_pose(u, side: str):
+    """The ``side`` hand of the task env ``u`` (one env) as it grasps now: its root (palm) link pose in the
+    object frame (m, wxyz) and its joint angles (rad), a :class:`~synmandex_data.records.HandPose`."""
+    from synmandex_data.execute.phases import hand_slices
+    from synmandex_data.records import HandPose
+    from synmandex_envs.tasks.scene_objects import pose_in_frame
+
+    pos, quat = pose_in_frame(u.obj.pose.raw_pose[:1], u.agent.palm_links[side].pose.raw_pose[:1])
+    q = u.agent.get_qpos_ordered()[0].cpu().numpy().astype(float)[hand_slices(side)[1]]
+    return HandPose(side, pos[0].cpu().numpy().astype(float), quat[0].cpu().numpy().astype(float), q, f"xhand_{side}")
+
+
 class HolderCheck:
     """The check of one object (``asset``: an ObjectAsset); ``refine``: the plain refine config the
     keyframes were refined with (its SDF / metric settings are reused)."""
@@ -143,6 +162,15 @@ class HolderCheck:
         from synmandex_data.grasp.stability import StabilityConfig, floating_stability
 
         return floating_stability(one_hand(grasp, side), self.asset, StabilityConfig(**self.cfg.stability))
+
+    def executed_floating(self, pose) -> dict:
+        """Check 4 on an executed hand pose (a HandPose or its dict): ``{"stable", "slips" (m), "settle_slip"}``."""
+        from synmandex_data.grasp.stability import StabilityConfig, floating_stability
+        from synmandex_data.records import HandPose, Provenance
+
+        pose = pose if isinstance(pose, HandPose) else HandPose.from_dict(pose)
+        grasp = RefinedGrasp([pose], None, None, Provenance(self.asset.object_id, "random", 0, 0), {})
+        return floating_stability(grasp, self.asset, StabilityConfig(**self.cfg.stability)).as_dict()
 
     def verdict(self, grasp: RefinedGrasp, side: str) -> HolderVerdict:
         """Static closure of the ``side`` hand alone, then (``simulate``) SAPIEN: only when the static

@@ -219,6 +219,11 @@ class ObjectTrials:
         qpos_end = u.agent.get_qpos_ordered()[0].cpu().numpy()  # read before a reference run resets the env
         # each hand's own simulated contacts in the possession state (the holder check), read before it too
         closure = {s: self.final_force_closure(u, s) for s in ("left", "right")} if protocol.bimanual else None
+        if closure is not None:
+            from .holder import executed_hand_pose
+
+            for s in closure:
+                closure[s]["hand_pose"] = executed_hand_pose(u, s).to_dict()
         failure, max_lift = classify(np.array(track), plan.phase, self.admission)
         if failure is not None and failure.value == "disturbed_before_grasp":
             # an object that rolls or settles by itself (measured: ball_006 1.3 cm / 11 deg in 60 steps with

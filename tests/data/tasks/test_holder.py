@@ -148,3 +148,30 @@ def test_possession_check_rejects_a_lift_whose_holder_contacts_do_not_close(tmp_
     record = _Runner(None, None, {}, 0, tmp_path, "x", Holder("record"))
     assert not record.possession_rejected(r2l, lift(False, True))  # counted, not rejected
     assert record.funnel == {f"handover_r2l_holder_rejected_{NO_POSSESSION_CLOSURE}": 1}
+
+
+def test_executed_hand_pose_is_the_palm_in_the_object_frame_with_the_hand_joints():
+    import gymnasium as gym
+    import torch
+
+    import synmandex_envs  # noqa: F401
+    from synmandex_data.execute.keyframes import pose_matrix
+    from synmandex_data.execute.phases import hand_slices
+    from synmandex_data.tasks.holder import executed_hand_pose
+
+    env = gym.make("SynManDex-Handover-v0", object_id="mug_000", obs_mode="state", control_mode="pd_joint_pos",
+                   sim_backend="physx_cpu")
+    try:
+        env.reset(seed=0, options={"object_yaw": 0.7})
+        u = env.unwrapped
+        q = u.agent.get_qpos_ordered()[0].cpu().numpy()
+        for side in ("left", "right"):
+            hp = executed_hand_pose(u, side)
+            world_obj = pose_matrix(*np.split(u.obj.pose.raw_pose[0].cpu().numpy().astype(float), [3]))
+            world_palm = pose_matrix(*np.split(u.agent.palm_links[side].pose.raw_pose[0].cpu().numpy().astype(float), [3]))
+            assert np.allclose(world_obj @ pose_matrix(hp.position, hp.quaternion), world_palm, atol=1e-5)
+            assert np.allclose(hp.joints, q[hand_slices(side)[1]]) and hp.side == side and hp.hand == f"xhand_{side}"
+        env.step(torch.zeros(1, 36))  # the pose follows the sim
+        assert executed_hand_pose(u, "left").position.shape == (3,)
+    finally:
+        env.close()
