@@ -26,9 +26,12 @@ two_hand: [paired, joint] # two-hand keyframe sources, in order: paired from one
 # (release_drop / contact_lost). enforce: failing keyframes are skipped before execution (counted in the funnel
 # as <protocol>_holder_rejected_<reason>); record: only written into each trial row; off. static: the keyframe's
 # per-hand Q1 of the holder's pads; simulate: the SAPIEN floating-hand check of the holder alone at its keyframe
-# pose (grasp/stability.py; stability: StabilityConfig overrides); possession: after the lift, the holder's own
-# simulated contacts must give force closure (the lift is then skipped, the next keyframe tried).
-holder_check: {mode: enforce, static: true, simulate: false, possession: true, stability: {}}
+# pose (grasp/stability.py; stability: StabilityConfig overrides); after the lift (a failing lift is skipped and
+# the next keyframe tried): possession: the holder's own PhysX contacts must give force closure (off: the contact
+# list of one step holds 1-3 points per hand, FC in 12 of 42 holder states, unrelated to the outcome, t7_record);
+# possession_simulate: the floating-hand check of the holder's EXECUTED grasp (palm pose + joints after the lift)
+# (measured on 18 saved handover trials: stable 4 of 8 succeeded, unstable 1 of 10; docs/tasks_summary.md).
+holder_check: {mode: enforce, static: true, simulate: false, possession: false, possession_simulate: true, stability: {}}
 prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
 execute:
   object_xy: [0.0, 0.0]

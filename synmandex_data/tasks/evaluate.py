@@ -389,6 +389,8 @@ def holder_counts(name: str, rows: list[dict], funnels: list[dict]) -> dict:
     side = PROTOCOLS[name].holder
     held = [r for r in rows if side in r.get("possession_closure", {})]
     out.update(_split("possession", held, lambda r: not r["possession_closure"][side]["final_fc"]))
+    floated = [r for r in held if "executed_floating" in r["possession_closure"][side]]
+    out.update(_split("executed", floated, lambda r: not r["possession_closure"][side]["executed_floating"]["stable"]))
     return out
 
 
@@ -432,7 +434,7 @@ def summary_markdown(title: str, table: dict) -> str:
         for name, t in checked.items():
             lines.append(f"- {name}: checked {t['holder_checked']}, rejected (record mode: would reject) "
                          f"{json.dumps(t['holder_rejected'])}")
-            for tag in ("holder", "possession"):
+            for tag in ("holder", "possession", "executed"):
                 if t.get(f"{tag}_judged_trials"):
                     pas, fail = t[f"{tag}_passing_success_pct"], t[f"{tag}_failing_success_pct"]
                     lines.append(f"  - {tag} check over {t[f'{tag}_judged_trials']} trials: failing "

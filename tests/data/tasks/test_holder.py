@@ -175,3 +175,34 @@ def test_executed_hand_pose_is_the_palm_in_the_object_frame_with_the_hand_joints
         assert executed_hand_pose(u, "left").position.shape == (3,)
     finally:
         env.close()
+
+
+def test_executed_floating_stage_rejects_a_holder_that_cannot_keep_the_object(tmp_path, refined):
+    """Check 4 on the holder's executed pose: a hand 10 cm off the object is rejected by name (enforce) or
+    only counted (record); the report is kept in the lift's possession record."""
+    from synmandex_data.tasks.evaluate import _Runner
+    from synmandex_data.tasks.holder import EXECUTED_UNSTABLE
+    from synmandex_data.tasks.protocols import get_protocol
+    from synmandex_data.tasks.trials import LiftOutcome
+
+    asset, refine, g = refined
+    pose = _fc(g["left"], True).poses[0]
+    far = dataclasses.replace(pose, position=pose.position + np.array([0.0, 0.0, 0.10]))
+
+    def lift() -> LiftOutcome:
+        out = LiftOutcome(None, True, None, "valid")
+        out.timings["possession_closure"] = {"left": {"final_fc": False, "hand_pose": far.to_dict()},
+                                             "right": {"final_fc": True}}
+        return out
+
+    r2l = get_protocol("handover_r2l")  # the left hand receives
+    cfg = dict(possession=False, possession_simulate=True)
+    enforce = _Runner(None, None, {}, 0, tmp_path, "x", HolderCheck(asset, refine, HolderCheckConfig(**cfg)))
+    kept = lift()
+    assert enforce.possession_rejected(r2l, kept)
+    assert enforce.funnel == {f"handover_r2l_holder_rejected_{EXECUTED_UNSTABLE}": 1}
+    report = kept.timings["possession_closure"]["left"]["executed_floating"]
+    assert report["stable"] is False and max(report["slips"]) > 0.02
+    record = _Runner(None, None, {}, 0, tmp_path, "x",
+                     HolderCheck(asset, refine, HolderCheckConfig(mode="record", **cfg)))
+    assert not record.possession_rejected(r2l, lift()) and record.funnel == enforce.funnel
