@@ -156,6 +156,8 @@ class GenerateJob:
         return self._retarget(synthesize_object(asset, synth or None, rng=seed), seed, "taxonomy", asset)
 
     def _prior_seeds(self, asset, seed: int):
+        if self.bimanual and self._pairing.seeds == "arm_aware":
+            return self._arm_paired_seeds(asset, seed)
         from synmandex_data.human_prior.commands import SampleConfig, cached_prior, sample_object
 
         prior = cached_prior(str(self.prior["checkpoint"]), dict(self.prior.get("bps") or {}), self.device)
@@ -169,6 +171,35 @@ class GenerateJob:
         else:
             records = paired_samples(prior, asset, base, seed)
         return self._retarget(records, seed, self.source, asset)
+
+
+    def _arm_paired_seeds(self, asset, seed: int):
+        """pairing.seeds=arm_aware: ``seed_oversample`` x ``n_seeds`` one-hand prior seeds per side (left
+        RNG seed ``seed``, right ``seed + 1``, as :func:`paired_samples`), retargeted (and seed-filtered,
+        all kept) per side, then ``n_seeds`` two-hand seeds paired where both arms reach
+        (:func:`synmandex_data.execute.pairs.pair_seeds`)."""
+        from dataclasses import replace
+
+        from synmandex_data.execute.pairs import pair_seeds
+        from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
+
+        per_side = []
+        # the pairing replaces the seed filter's oversampling (the same number of prior draws): every
+        # drawn seed is filtered / repaired and kept, the pairing then chooses n_seeds pairs
+        retarget = {**self.retarget, "seed_filter": {**dict(self.retarget.get("seed_filter") or {}), "oversample": 1}}
+        for k, side in enumerate(("left", "right")):
+            hand = next(h for h in self.hands if h.split("_")[-1] == side)
+            sub = replace(self, hands=[hand], n_seeds=int(self._pairing.seed_oversample) * int(self.n_seeds), pairing={},
+                          retarget=retarget)
+            per_side.append(sub._prior_seeds(asset, seed + k))
+        executor = ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device)
+        try:
+            seeds, n_fit = pair_seeds(executor, per_side[0], per_side[1], int(self.n_seeds), self._pairing, seed)
+        finally:
+            executor.close()
+        print(f"[generate] {asset.object_id}: {n_fit} of {len(seeds)} seed pairs arm-compatible "
+              f"(from {len(per_side[0])} left / {len(per_side[1])} right seeds)", flush=True)
+        return seeds
 
 
 def paired_samples(prior, asset, base: dict, seed: int) -> list:

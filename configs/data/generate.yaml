@@ -44,6 +44,9 @@ pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
   hand_margin: 0.005      # m, least clearance between the two hands' collision spheres
   arm_seeds: false        # random seeds drawn toward their own arm: wrist rolled toward its UR5e shoulder +-
                           # refine.init_random.roll_jitter_deg, one-hand seeds on their arm's y half (either mode)
+  seeds: index            # joint mode, human_prior seeds: index (i-th left + i-th right sample) | arm_aware
+                          # (seed_oversample x n_seeds retargeted per side, paired where both arms reach, then refined together)
+  seed_oversample: 4
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes

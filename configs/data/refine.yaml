@@ -21,7 +21,10 @@ out_dir: outputs/refine
 object_points: 256        # object surface samples for the object-in-hand term
 sdf: {resolution: 40, padding: 0.03, tolerance: 1.0}   # grid SDF; exact fallback off (tolerance >> voxel)
 init_random: {distance_min: 0.02, distance_max: 0.05, jitter_deg: 20.0, joint_noise: 0.15, min_point_height: 0.01,
-              oversample: 16, table_clearance: 0.0}
+              oversample: 16, table_clearance: 0.0,
+              # arm-aware draws (grasp/init.py; generate pairing.arm_seeds sets reach_from / side_halves): wrist rolled
+              # toward reach_from[side] (table frame, m) +- roll_jitter_deg; side_cone_deg: hull normals within it of +-y
+              reach_from: null, roll_jitter_deg: 45.0, side_halves: false, side_cone_deg: null}
 # init_seeds: how given seeds (init=seeds, generate source=human_prior / taxonomy) are treated before
 # refinement (grasp/init.py SeedPrepConfig): joints blended toward the open pose by `open`, wrist slid
 # (orientation kept) along the palm normal (slide: normal) or toward the nearest surface sample

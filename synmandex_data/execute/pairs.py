@@ -59,14 +59,21 @@ class PairingConfig:
     rounds: int = 2
     hand_margin: float = HAND_MARGIN
     arm_seeds: bool = False
+    seeds: str = "index"
+    """joint mode, human-prior seeds: ``index`` (i-th left + i-th right sample) or ``arm_aware``
+    (``seed_oversample`` x ``n_seeds`` samples per side retargeted, paired by :func:`pair_seeds`)"""
+    seed_oversample: int = 4
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "PairingConfig":
         cfg = cls(**known_fields(cls, values, PairingError, "pairing config keys"))
         if cfg.mode not in MODES:
             raise PairingError(f"pairing.mode must be one of {MODES}, got {cfg.mode!r}")
-        if int(cfg.branches) < 1 or int(cfg.rounds) < 1:
-            raise PairingError(f"pairing.branches and pairing.rounds must be >= 1, got {cfg.branches}, {cfg.rounds}")
+        if cfg.seeds not in ("index", "arm_aware"):
+            raise PairingError(f"pairing.seeds must be index or arm_aware, got {cfg.seeds!r}")
+        if int(cfg.branches) < 1 or int(cfg.rounds) < 1 or int(cfg.seed_oversample) < 1:
+            raise PairingError(f"pairing.branches, rounds and seed_oversample must be >= 1, got {cfg.branches}, "
+                               f"{cfg.rounds}, {cfg.seed_oversample}")
         return cfg
 
 
@@ -212,3 +219,30 @@ def pair_and_solve(executor, left: list[RefinedGrasp], right: list[RefinedGrasp]
                    FailureReason.arm_collision if b.reachable else FailureReason.ik_unreachable)
             unpaired[(side, i)] = (why, res)
     return done, unpaired
+
+
+def pair_seeds(executor, left: list, right: list, n: int, cfg: PairingConfig, seed: int) -> tuple[list, int]:
+    """Up to ``n`` two-hand :class:`~synmandex_data.records.RobotSeed` s from one-hand seeds of each side
+    (e.g. retargeted human-prior samples), BEFORE refinement: the pre-pairing of the module docstring
+    (steps 1-3) on the seed poses, cheapest pair first (its best yaw's farthest joint from home),
+    each seed at most once; topped up with the unused seeds in index order when fewer pairs fit.
+    Returns (seeds, how many were arm-compatible). The i-th seed gets ``seed_index = i``."""
+    from synmandex_data.records import Provenance, RobotSeed
+
+    as_grasp = lambda s: RefinedGrasp(list(s.poses), None, None, s.provenance, {})  # noqa: E731
+    bl = [side_branches(executor, as_grasp(s), "left", cfg.branches, seed) for s in left]
+    br = [side_branches(executor, as_grasp(s), "right", cfg.branches, seed) for s in right]
+    chosen: list[tuple[int, int]] = []
+    if left and right:
+        cost = compatible(executor, bl, br, as_grasp(left[0]), seed, cfg.hand_margin)
+        best = cost.min(0)
+        chosen = [(i, j) for i, j, _ in match(cost, -best, set(), set(), set())][:n]
+    n_fit = len(chosen)
+    rest_l = [i for i in range(len(left)) if i not in {a for a, _ in chosen}]
+    rest_r = [j for j in range(len(right)) if j not in {b for _, b in chosen}]
+    chosen += list(zip(rest_l, rest_r))[: max(0, n - n_fit)]
+    out = []
+    for k, (i, j) in enumerate(chosen):
+        pv = right[j].provenance
+        out.append(RobotSeed([left[i].poses[0], right[j].poses[0]], Provenance(pv.object_id, pv.source, k, pv.rng_seed)))
+    return out, n_fit

@@ -156,13 +156,24 @@ class ObjectExecutor:
         self.limits = torch.stack([self.collision.kin.lower, self.collision.kin.upper], 1).cpu().numpy().astype(np.float64)
         self.motion = GraspMotionPlanner(self.collision, self.home, self.open_hands, self.limits, self.ik_cfg,
                                          self.planner_cfg, self.phase_cfg, cfg.dt, device)
-        env_kwargs = {"appearance": cfg.appearance, **(env_kwargs or {})}
-        self.runner = RolloutRunner(asset.object_id, object_dir, record=cfg.record, num_points=cfg.num_points,
-                                    object_xy=cfg.object_xy, admission=AdmissionConfig.from_dict(dict(cfg.admission)),
-                                    env_kwargs=env_kwargs)
+        self._runner_args = (asset.object_id, object_dir, dict(
+            record=cfg.record, num_points=cfg.num_points, object_xy=cfg.object_xy,
+            admission=AdmissionConfig.from_dict(dict(cfg.admission)),
+            env_kwargs={"appearance": cfg.appearance, **(env_kwargs or {})}))
+        self._runner: RolloutRunner | None = None
+
+    @property
+    def runner(self) -> RolloutRunner:
+        """The Lift env's rollout runner, built on first use (reachability checks need no env)."""
+        if self._runner is None:
+            object_id, object_dir, kw = self._runner_args
+            self._runner = RolloutRunner(object_id, object_dir, **kw)
+        return self._runner
 
     def close(self) -> None:
-        self.runner.close()
+        if self._runner is not None:
+            self._runner.close()
+            self._runner = None
 
     # ------------------------------------------------------------------ IK over grasps x yaws
     def solve_keyframes(self, grasps: list[RefinedGrasp], seed: int,
