@@ -106,3 +106,57 @@ def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_co
     assert set(unpaired) == {("left", 0)}
     why, last = unpaired[("left", 0)]
     assert why == FailureReason.arm_collision and last is None  # reachable alone, no partner fits beside it
+
+
+@pytest.mark.slow
+def test_pair_seeds_pairs_compatible_one_hand_seeds_first_and_tops_up_by_index():
+    """Seeds from the home hand roots (object between them): the crossed left seed is never paired by
+    reach; with room for two pairs the unused seeds top up in index order."""
+    import torch
+
+    from synmandex_data.execute.ik import _robot
+    from synmandex_data.execute.keyframes import matrix_to_pq, object_world_pose
+    from synmandex_data.execute.pairs import pair_seeds
+    from synmandex_data.execute.phases import hand_slices
+    from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
+    from synmandex_data.records import HandPose, Provenance, RobotSeed
+    from synmandex_data.runner import ObjectSelection
+    from synmandex_envs.robots.bimanual import arm_home_pose
+
+    robot = _robot("cpu", torch.float64, True)
+    q_home = arm_home_pose().astype(np.float64)
+    poses = robot.kin.link_poses(robot.t(q_home)[None])[0].numpy()
+    roots = {s: poses[int(i)] for s, i in zip(("left", "right"), robot.root_idx.tolist())}
+    ref = ObjectSelection.from_config({"object_ids": ["ball_006"]}).resolve()[0][0]
+    asset = ref.load()
+    mid = 0.5 * (roots["left"][:2, 3] + roots["right"][:2, 3])
+    cfg = ExecuteConfig.from_dict({"object_xy": mid.tolist(), "yaws": [0.0, 3.1416], "record": False})
+    w_obj = object_world_pose(asset.rest_pose.position, asset.rest_pose.quaternion, cfg.object_xy, 0.0)
+
+    def seed(side, tf, k):
+        pq = matrix_to_pq(np.linalg.inv(w_obj) @ tf)
+        pose = HandPose(side, pq[:3], pq[3:], q_home[hand_slices(side)[1]], f"xhand_{side}")
+        return RobotSeed([pose], Provenance("ball_006", "human_prior", k, 3))
+
+    crossed = roots["left"].copy()
+    crossed[1, 3] = roots["right"][1, 3] + 0.15
+    far_right = roots["right"].copy()
+    far_right[1, 3] -= 0.6  # out of both arms' reach
+    left = [seed("left", crossed, 0), seed("left", roots["left"], 1)]
+    right = [seed("right", far_right, 0), seed("right", roots["right"], 1)]
+    executor = ObjectExecutor(asset, cfg)  # no env is built: pairing needs none
+    try:
+        one, fit1 = pair_seeds(executor, left, right, 1, PairingConfig(), seed=0)
+        two, fit2 = pair_seeds(executor, left, right, 2, PairingConfig(), seed=0)
+    finally:
+        executor.close()
+    assert executor._runner is None
+    assert fit1 == fit2 == 1
+    assert len(one) == 1 and [p.side for p in one[0].poses] == ["left", "right"]
+    np.testing.assert_allclose(one[0].poses[0].position, left[1].poses[0].position)
+    np.testing.assert_allclose(one[0].poses[1].position, right[1].poses[0].position)
+    # the top-up pairs the unused left 0 with the unused right 0; seed indices are the new order
+    assert len(two) == 2 and [s.provenance.seed_index for s in two] == [0, 1]
+    np.testing.assert_allclose(two[1].poses[0].position, left[0].poses[0].position)
+    np.testing.assert_allclose(two[1].poses[1].position, right[0].poses[0].position)
+    assert two[1].provenance.source == "human_prior"
