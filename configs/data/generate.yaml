@@ -17,9 +17,6 @@ execute:
   object_xy: [0.0, 0.0]   # where the object rests on the table (world, m)
   yaws: [0.0, 0.5236, 1.0472, 1.5708, 2.0944, 2.618, 3.1416, -2.618, -2.0944, -1.5708, -1.0472, -0.5236]  # candidate table yaws (rad)
   ik_yaws: 3              # per grasp, IK tries the 3 yaws ranked first by closed-form UR5e reachability + collision, until one is valid
-  two_hand_yaws: per_hand # two-hand keyframes: per_hand (each wrist reachable alone, other arm home) | merged (yaws where
-                          # both arms' closed-form branches pass the collision check together first)
-  merged_branches: 2      # closed-form branches per arm (nearest home) combined for two_hand_yaws=merged
   max_rollouts: 12        # statically admitted grasps executed per object, best G1 first (null: all)
   num_points: 2048        # synthetic point cloud per frame
   record: true

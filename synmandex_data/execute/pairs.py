@@ -136,8 +136,7 @@ def side_branches(executor, grasp: RefinedGrasp, side: str, k: int, seed: int) -
 def compatible(executor, left: list[Branches], right: list[Branches], grasp_for_points: RefinedGrasp, seed: int,
                hand_margin: float) -> np.ndarray:
     """(Y, L, R) cost (rad) of the best compatible branch combination of each (left, right) pair per
-    yaw (max over both arms of max |q - home|), inf where no combination passes the merged check
-    (``hand_margin = -inf``: the hand-vs-hand check off, e.g. for jointly refined hands)."""
+    yaw (max over both arms of max |q - home|), inf where no combination passes the merged check."""
     from .keyframes import make_keyframe
 
     rest = executor.asset.rest_pose
@@ -155,8 +154,7 @@ def compatible(executor, left: list[Branches], right: list[Branches], grasp_for_
             q[n, ra], q[n, rh] = right[j].q[y, b], right[j].joints
         kf = make_keyframe(grasp_for_points, rest.position, rest.quaternion, executor.cfg.object_xy, yaw)
         ok = executor.collision.is_collision_free(q, executor.check_points(kf, seed), executor.ik_cfg.margins)
-        if np.isfinite(hand_margin):
-            ok &= hand_clearance(executor.collision, q) >= hand_margin
+        ok &= hand_clearance(executor.collision, q) >= hand_margin
         for n in np.nonzero(ok)[0]:
             i, j, a, b = combos[n]
             out[y, i, j] = min(out[y, i, j], max(left[i].cost[y, a], right[j].cost[y, b]))

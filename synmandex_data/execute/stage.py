@@ -39,10 +39,6 @@ class ExecuteConfig:
     object_xy: tuple[float, float] = (0.0, 0.0)
     yaws: tuple[float, ...] = (0.0,)
     ik_yaws: int = 3
-    two_hand_yaws: str = "per_hand"
-    """two-hand keyframes: ``per_hand`` (each wrist reachable alone) or ``merged`` (both arms together
-    first), see :meth:`ObjectExecutor.yaw_order`"""
-    merged_branches: int = 2
     max_rollouts: int | None = None
     num_points: int = 2048
     record: bool = True
@@ -62,8 +58,6 @@ class ExecuteConfig:
         cfg = cls(**values)
         cfg.object_xy = tuple(float(v) for v in cfg.object_xy)
         cfg.yaws = tuple(float(v) for v in cfg.yaws) or (0.0,)
-        if cfg.two_hand_yaws not in ("per_hand", "merged"):
-            raise ExecuteError(f"execute.two_hand_yaws must be per_hand or merged, got {cfg.two_hand_yaws!r}")
         if int(cfg.ik_yaws) < 1:
             raise ExecuteError(f"execute.ik_yaws must be >= 1, got {cfg.ik_yaws}")
         if cfg.max_rollouts is not None and int(cfg.max_rollouts) < 0:
@@ -246,24 +240,16 @@ class ObjectExecutor:
     def yaw_order(self, grasp: RefinedGrasp, seed: int) -> list[float]:
         """The table yaws of ``cfg.yaws`` ordered by an exact wrist-reachability prefilter
         (:meth:`wrist_branches`): yaws where every hand has a collision-free closed-form branch come
-        first, then by how far (rad, max over joints) the nearest such branch is from home. With
-        ``two_hand_yaws: merged``, a two-hand grasp's yaws where some pair of those branches (the
-        ``merged_branches`` nearest home per arm) also passes the collision check TOGETHER (both arms,
-        hands at the grasp: :func:`.pairs.compatible`, hand-vs-hand left to the grasp stage) come
-        before all others. IK then decides on the first ``ik_yaws``."""
+        first, then by how far (rad, max over joints) the nearest such branch is from home. IK then
+        decides on the first ``ik_yaws``. (Ranking a two-hand grasp's yaws where both arms' branches
+        also pass the collision check together first was measured to change no yaw and no outcome
+        of 93 executed bimanual candidates, docs/generate_heldout_summary.md run J5, and was removed.)"""
         kfs, branches = self.wrist_branches(grasp, seed)
         worst = np.zeros(len(kfs))
         for side, (q, ok) in branches.items():
             dist = np.where(ok, np.abs(q - self.home[hand_slices(side)[0]]).max(-1), np.inf).min(1)
             worst = np.maximum(worst, dist)
-        together = np.zeros(len(kfs))
-        if len(branches) == 2 and self.cfg.two_hand_yaws == "merged":
-            from .pairs import Branches, compatible
-
-            bl, br = (Branches.nearest(*branches[s], self.home[hand_slices(s)[0]], kfs[0].hands[s].joints,
-                                       int(self.cfg.merged_branches)) for s in ("left", "right"))
-            together = compatible(self, [bl], [br], grasp, seed, -np.inf)[:, 0, 0]
-        order = sorted(range(len(kfs)), key=lambda k: (not np.isfinite(together[k]), worst[k], k))
+        order = sorted(range(len(kfs)), key=lambda k: (worst[k], k))
         self.last_reachable_yaws = int(np.isfinite(worst).sum())
         return [float(self.cfg.yaws[k]) for k in order]
 
