@@ -63,7 +63,7 @@ def make_seeds(source: str, asset, models, obj, rcfg, rng_seed: int, n: int, ret
     from synmandex_data.retarget.commands import filter_retargeted, retarget_models, retarget_object
     from synmandex_data.retarget.seedfilter import draw_count
 
-    side = next(iter(models))
+    sides = sorted(models)  # side -> hand model
     if source == "taxonomy":
         from synmandex_data.human_prior.corpus import synthesize_object
 
@@ -72,7 +72,13 @@ def make_seeds(source: str, asset, models, obj, rcfg, rng_seed: int, n: int, ret
         from synmandex_data.human_prior.commands import SampleConfig, sample_object
 
         m = draw_count(n, retarget_cfg.seed_filter)
-        records = sample_object(prior, asset, SampleConfig.from_dict({**(sample or {}), "n": m, "side": side}), rng_seed)
+        if len(sides) == 2:  # bimanual: paired one-hand samples, as generate does
+            from synmandex_data.pipeline import paired_samples
+
+            records = paired_samples(prior, asset, {**(sample or {}), "n": m}, rng_seed)
+        else:
+            records = sample_object(prior, asset, SampleConfig.from_dict({**(sample or {}), "n": m, "side": sides[0]}),
+                                    rng_seed)
     else:
         raise ValueError(f"source must be one of {SOURCES}, got {source!r}")
     seeds = retarget_object(records, retarget_models(retarget_cfg), retarget_cfg, rng_seed)
@@ -145,6 +151,22 @@ def moves(model, seeds_t, final_t) -> dict[str, np.ndarray]:
                 "dq_rad": (q1 - q0).abs().mean(-1).cpu().numpy()}
 
 
+def _combine(per_hand: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Per-seed figures of one or two hands: the mean over hands (``below_table``: any; vectors
+    such as ``normal`` / ``palm``: the first hand's)."""
+    if len(per_hand) == 1:
+        return per_hand[0]
+    out = {}
+    for k, v in per_hand[0].items():
+        if k == "below_table":
+            out[k] = np.any([h[k] for h in per_hand], axis=0)
+        elif v.ndim > 1:
+            out[k] = v
+        else:
+            out[k] = np.mean([h[k] for h in per_hand], axis=0)
+    return out
+
+
 # ----------------------------------------------------------------------------------------- one object
 PREPS = {"prep": {}, "near": {"slide": "nearest"}}  # variant suffix -> init_seeds overrides (enabled)
 
@@ -162,16 +184,15 @@ def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed:
     from synmandex_data.pipeline import score_unrefined
     from synmandex_data.records import RobotSeed
 
-    side = next(iter(models))
-    model = models[side]
     cfg = replace(rcfg, init_seeds=replace(rcfg.init_seeds, enabled=bool(prep), **PREPS.get(prep, {})))
-    init = prepare_seeds(seeds_to_tensors(seeds, models), models, obj, cfg.init_seeds)[side]
-    geo = seed_geometry(model, obj, *init)
+    init = prepare_seeds(seeds_to_tensors(seeds, models), models, obj, cfg.init_seeds)
     raw = raw if raw is not None else score_unrefined(asset, models, rcfg, "cpu", seeds)
     res = refine_object(asset, models, cfg, torch.device("cpu"), seeds=None if source == "random" else seeds,
                         rng_seed=rng_seed)
-    final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in res.grasps], models)[side]
-    mv = moves(model, init, final)
+    final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in res.grasps], models)
+    # Two hands: per-seed figures averaged over the hands (below_table: either hand), normals of the first.
+    geo = _combine([seed_geometry(models[s], obj, *init[s]) for s in models])
+    mv = _combine([moves(models[s], init[s], final[s]) for s in models])
     rows = []
     for i, (u, g) in enumerate(zip(raw, res.grasps)):
         row = {"object_id": asset.object_id, "class_name": asset.class_name, "source": source + (f"+{prep}" if prep else ""),
@@ -275,8 +296,9 @@ def _configs(hand: str, n: int, refine_over: list[str], retarget_over: list[str]
     from synmandex_data.grasp.refine import RefineConfig
     from synmandex_data.retarget.commands import RetargetConfig
 
+    bimanual = str(len(hand.split(",")) == 2).lower()  # "xhand_left,xhand_right": two-hand seeds and pairs
     rc = plain(load_config("refine", [f"hands=[{hand}]", f"n_seeds={n}", "stability.enabled=false", *refine_over]))
-    rt = plain(load_config("retarget", [f"hands=[{hand}]", *retarget_over]))
+    rt = plain(load_config("retarget", [f"hands=[{hand}]", f"bimanual={bimanual}", *retarget_over]))
     rcfg = RefineConfig.from_dict(rc)
     rcfg.metrics.workers = 1
     return rcfg, RetargetConfig.from_dict(rt)
@@ -289,7 +311,7 @@ def main() -> None:
     ap.add_argument("--n-seeds", type=int, default=48)
     ap.add_argument("--sources", default="random,taxonomy,taxonomy+prep,prior,prior+prep")
     ap.add_argument("--checkpoint", default="/work/runs/prior/prior.pt")
-    ap.add_argument("--hand", default="xhand_right")
+    ap.add_argument("--hand", default="xhand_right", help="one hand, or xhand_left,xhand_right (bimanual rows)")
     ap.add_argument("--refine", nargs="*", default=[], help="refine config overrides (key=value)")
     ap.add_argument("--retarget", nargs="*", default=[], help="retarget config overrides (key=value)")
     ap.add_argument("--taxonomy", default="{}", help="corpus synth overrides as JSON")
