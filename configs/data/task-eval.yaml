@@ -22,16 +22,18 @@ two_hand: [paired, joint] # two-hand keyframe sources, in order: paired from one
                           # (measured, heldout_random: 12 of 19 valid joint-keyframe handover trials dropped it at release)
 # the hand that ends up holding the object ALONE (handover receiver, in-grasp stabilizer: Protocol.holder) must
 # give force closure with its OWN contacts (synmandex_data/tasks/holder.py): a two-hand keyframe is admitted on
-# both hands' contacts together, and the holder of most valid joint keyframes dropped the object at release
-# (release_drop / contact_lost). enforce: failing keyframes are skipped before execution (counted in the funnel
-# as <protocol>_holder_rejected_<reason>); record: only written into each trial row; off. static: the keyframe's
-# per-hand Q1 of the holder's pads; simulate: the SAPIEN floating-hand check of the holder alone at its keyframe
-# pose (grasp/stability.py; stability: StabilityConfig overrides); after the lift (a failing lift is skipped and
-# the next keyframe tried): possession: the holder's own PhysX contacts must give force closure (off: the contact
-# list of one step holds 1-3 points per hand, FC in 12 of 42 holder states, unrelated to the outcome, t7_record);
-# possession_simulate: the floating-hand check of the holder's EXECUTED grasp (palm pose + joints after the lift)
-# (measured on 18 saved handover trials: stable 4 of 8 succeeded, unstable 1 of 10; docs/tasks_summary.md).
-holder_check: {mode: enforce, static: true, simulate: false, possession: false, possession_simulate: true, stability: {}}
+# both hands' contacts together, and release_drop / contact_lost are the main failures of valid keyframes.
+# enforce: a failing keyframe is skipped (the next one tried), counted in the funnel as
+# <protocol>_holder_rejected_<reason>; record: verdicts only written into each trial row; off.
+#   static: the keyframe's per-hand Q1 of the holder's pads, before execution (off: not related to the outcome,
+#     t7_record 24 held-out objects: success 11 of 38 valid trials passing it, 4 of 12 failing it);
+#   simulate: the SAPIEN floating-hand check of the holder alone at its keyframe pose (grasp/stability.py;
+#     stability: StabilityConfig overrides) (off: 8 objects, passing 2 of 11 valid trials succeeded, failing 4 of 16);
+#   possession: after the lift, Q1 of the holder's own simulated PhysX contacts > 0 (on: passing 12 of 19
+#     valid trials succeeded, failing 3 of 31, t7_record);
+#   possession_simulate: the floating-hand check of the holder's EXECUTED grasp (palm pose + joints after the
+#     lift) (off: stable 7 of 15 succeeded, unstable 8 of 36). Figures: docs/tasks_summary.md section 7.
+holder_check: {mode: enforce, static: false, simulate: false, possession: true, possession_simulate: false, stability: {}}
 prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
 execute:
   object_xy: [0.0, 0.0]

@@ -55,7 +55,7 @@ class HolderCheckConfig:
     floating-hand check of the holder's executed grasp (4)."""
 
     mode: str = "enforce"
-    static: bool = True
+    static: bool = False
     simulate: bool = False
     possession: bool = True
     possession_simulate: bool = False

@@ -40,7 +40,7 @@ def _fc(grasps, want: bool):
 
 def test_holder_of_a_paired_keyframe_scores_as_its_own_one_hand_grasp(refined):
     asset, refine, g = refined
-    check = HolderCheck(asset, refine, HolderCheckConfig(mode="enforce"))
+    check = HolderCheck(asset, refine, HolderCheckConfig(mode="enforce", static=True))
     for side in ("left", "right"):
         mine = check.hand_metrics(g[side], side)
         # the stored pose (position + quaternion, float64) of the optimizer's float32 root moves pads by ~1e-7 m
@@ -53,18 +53,21 @@ def test_verdict_judges_the_named_hand_only(refined):
     asset, refine, g = refined
     left_ok, right_bad = _fc(g["left"], True), _fc(g["right"], False)
     pair = pair_grasp(left_ok, right_bad, 0, 0)
-    check = HolderCheck(asset, refine)
+    check = HolderCheck(asset, refine, HolderCheckConfig(static=True))
     v_left, v_right = check.verdict(pair, "left"), check.verdict(pair, "right")
     assert v_left.failure is None and v_left.force_closure and np.isclose(v_left.q1, left_ok.metrics.q1, atol=1e-4)
     assert v_right.failure == NO_FORCE_CLOSURE and v_right.q1 <= 0.0
     assert json.loads(json.dumps(v_right.to_dict()))["failure"] == NO_FORCE_CLOSURE
+    # static: false (the default) records the verdict without failing on it
+    recorded = HolderCheck(asset, refine).verdict(pair, "right")
+    assert recorded.failure is None and not recorded.force_closure and not recorded.static_checked
 
 
 def test_a_hand_alone_never_closes_more_than_both_hands_together(refined):
     """The union of both hands' cone wrenches contains each hand's: Q1(one hand) <= Q1(both), and a joint
     keyframe admitted on both hands can still fail for one of them."""
     asset, refine, g = refined
-    check = HolderCheck(asset, refine)
+    check = HolderCheck(asset, refine, HolderCheckConfig(static=True))
     left, right = check.hand_metrics(g["both"], "left"), check.hand_metrics(g["both"], "right")
     for joint, ml, mr in zip(g["both"], left, right):
         assert max(ml.q1, mr.q1) <= joint.metrics.q1 + 1e-4
@@ -75,7 +78,7 @@ def test_floating_check_of_the_holder_alone(refined):
     """SAPIEN: the holder is judged at its own pose; the same hand 10 cm off the object cannot hold it."""
     asset, refine, g = refined
     left_ok, right_any = _fc(g["left"], True), g["right"][0]
-    check = HolderCheck(asset, refine, HolderCheckConfig(simulate=True))
+    check = HolderCheck(asset, refine, HolderCheckConfig(static=True, simulate=True))
     v = check.verdict(pair_grasp(left_ok, right_any, 0, 0), "left")
     assert v.stable is not None and len(v.slips) == 6 and all(np.isfinite(v.slips))
     away = dataclasses.replace(left_ok.poses[0], position=left_ok.poses[0].position + np.array([0.0, 0.0, 0.10]))
