@@ -13,6 +13,7 @@ max_steps: 200            # control steps per episode (20 Hz)
 action_mode: mode         # mode | mean | sample of the truncated normal
 reference_dataset: null   # dataset with demos of the evaluated objects: L2 action error, drift, open loop
 open_loop: false          # also replay the reference demos' actions (Table 11 diagnostic row)
+closed_loop: true         # false (with open_loop=true): the replay diagnostic only, no policy rollouts
 open_loop_hold_steps: 20
 object_xy_noise: 0.0      # m, uniform, per episode
 object_yaw_noise: 0.0     # rad, uniform, per episode

@@ -55,6 +55,8 @@ class EvalConfig:
     action_mode: str = "mode"
     reference_dataset: str | None = None
     open_loop: bool = False
+    closed_loop: bool = True
+    """False: skip the policy rollouts and run the open-loop replay only (needs ``open_loop``)"""
     open_loop_hold_steps: int = 20
     """steps the last demo action is held after the demo ends (the env's success needs a held streak)"""
     object_xy_noise: float = 0.0
@@ -208,22 +210,29 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
         import os
 
         torch.set_num_threads(max(1, (os.cpu_count() or 2) // 2) if cfg.num_threads == "auto" else int(cfg.num_threads))
+    if not (cfg.closed_loop or cfg.open_loop):
+        raise EvaluationError("closed_loop=false needs open_loop=true: nothing would be evaluated")
     policy, info, trainer = load_policy(cfg.checkpoint, device)
     _check_robot(info.joint_names)
     demos = load_demos(cfg.reference_dataset, info.joint_names) if cfg.reference_dataset else {}
     objects, pool = select_objects(cfg, demos)
-    jobs = closed_loop_jobs(cfg, objects, pool, demos)
-    _mark_strips(jobs, cfg.strips)
-    actor = policy_actor(policy, cfg.execute_steps, cfg.action_mode, device)
-    closed = run_jobs(cfg, jobs, pool, info.num_points, lambda rnd: actor, cfg.max_steps, "closed loop")
     report: dict[str, Any] = {"config": asdict(cfg), "policy": policy.config.type,
-                              "trained_epochs": trainer.get("epoch"), "closed_loop": summarize(closed)}
-    episodes = {"closed_loop": closed}
+                              "trained_epochs": trainer.get("epoch")}
+    episodes: dict[str, list[EpisodeResult]] = {}
+    if cfg.closed_loop:
+        jobs = closed_loop_jobs(cfg, objects, pool, demos)
+        _mark_strips(jobs, cfg.strips)
+        actor = policy_actor(policy, cfg.execute_steps, cfg.action_mode, device)
+        episodes["closed_loop"] = run_jobs(cfg, jobs, pool, info.num_points, lambda rnd: actor, cfg.max_steps,
+                                           "closed loop")
+        report["closed_loop"] = summarize(episodes["closed_loop"])
     if cfg.open_loop:
         replay = [EpisodeJob(o, d.object_yaw, 0, d) for o in objects for d in demos.get(o, [])]
         if not replay:
             raise EvaluationError("open_loop=true needs reference_dataset episodes of the evaluated objects")
         replay = _with_seeds(replay, pool, cfg.seed)
+        if not cfg.closed_loop:
+            _mark_strips(replay, cfg.strips)
         steps = max(len(j.demo.actions) for j in replay) + cfg.open_loop_hold_steps
         episodes["open_loop"] = run_jobs(cfg, replay, pool, info.num_points,
                                          lambda rnd: replay_actor(rnd, cfg.num_envs), steps, "open loop")

@@ -56,9 +56,10 @@ def markdown(report: dict[str, Any]) -> str:
             o = report[key]["overall"]
             lines.append(f"| {label} | {o['episodes']} | {_fmt(o['success_pct'], 1)} | {_fmt(o['avg_l2_rad'])} | "
                          f"{_fmt(o['drift_rad'])} |")
-    lines += ["", "## Per object (closed loop)", "", "| object | episodes | success % | avg L2 (rad) | drift (rad) | "
-              "max lift (m) |", "|---|---|---|---|---|---|"]
-    for r in report["closed_loop"]["per_object"]:
+    key = "closed_loop" if "closed_loop" in report else "open_loop"
+    lines += ["", f"## Per object ({key.replace('_', ' ')})", "", "| object | episodes | success % | avg L2 (rad) | "
+              "drift (rad) | max lift (m) |", "|---|---|---|---|---|---|"]
+    for r in report[key]["per_object"]:
         lines.append(f"| {r['object_id']} | {r['episodes']} | {_fmt(r['success_pct'], 1)} | {_fmt(r['avg_l2_rad'])} | "
                      f"{_fmt(r['drift_rad'])} | {_fmt(r['max_lift_m'])} |")
     if report.get("strips"):
@@ -104,7 +105,8 @@ def write_reports(report: dict[str, Any], episodes: dict[str, list[EpisodeResult
                   strips: int) -> dict[str, Any]:
     """Write ``eval.json``, ``eval.md`` and strips; print the markdown; return the report (with paths)."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    report["strips"] = write_strips(episodes["closed_loop"], out_dir / "strips", strips)
+    shown = episodes["closed_loop"] if "closed_loop" in episodes else episodes["open_loop"]
+    report["strips"] = write_strips(shown, out_dir / "strips", strips)
     text = markdown(report)
     (out_dir / "eval.json").write_text(json.dumps(report, indent=2))
     (out_dir / "eval.md").write_text(text)

@@ -69,6 +69,22 @@ def test_summary_and_markdown():
     assert "| closed loop (receding horizon) | 3 | 66.7 | 0.300 |" in text and "| b | 1 | 100.0 | - |" in text
 
 
+def test_markdown_of_an_open_loop_only_report():
+    s = summarize([result("a", True, 0.0), result("b", False, 0.0)])
+    report = {"policy": "pointnet", "config": {"split": "heldout", "checkpoint": "c.pt", "execute_steps": 8,
+                                               "max_steps": 200}, "open_loop": s}
+    text = markdown(report)
+    assert "closed loop (receding" not in text and "| open-loop demo replay | 2 | 50.0 |" in text
+    assert "## Per object (open loop)" in text and "| b | 1 | 0.0 |" in text
+
+
+def test_nothing_to_evaluate_is_refused(tmp_path):
+    from synmandex_policy.evaluate import EvalConfig, EvaluationError, evaluate
+
+    with pytest.raises(EvaluationError, match="closed_loop=false needs open_loop=true"):
+        evaluate(EvalConfig(checkpoint=str(tmp_path / "none.pt"), out_dir=str(tmp_path / "e"), closed_loop=False))
+
+
 def test_frame_strip_png(tmp_path):
     frames = [np.full((48, 64, 3), i * 20, np.uint8) for i in range(12)]
     path = frame_strip(frames, "title", tmp_path / "s.png", max_frames=5, height=24)
