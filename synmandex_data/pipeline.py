@@ -50,6 +50,8 @@ class GenerateJob:
     device: str = "cpu"
     pairing: dict = field(default_factory=dict)
     """:class:`~synmandex_data.execute.pairs.PairingConfig` of a two-hand run (``mode: joint`` default)"""
+    pair_side: bool = False
+    """True for the one-hand side jobs of ``pairing.mode=arm_aware`` (their random seeds stay arm-aware)"""
 
     def __post_init__(self):
         from synmandex_data.execute.pairs import PairingConfig, PairingError
@@ -113,8 +115,9 @@ class GenerateJob:
         return grasps, {"seed_s": t_seed, "refine_s": time.perf_counter() - t0}
 
     def _refine_dict(self) -> dict:
-        """The refine config; with ``pairing.arm_seeds`` random seeds are drawn toward their own arm."""
-        if not self._pairing.arm_seeds:
+        """The refine config; with ``pairing.arm_seeds``, a two-hand run's random seeds are drawn toward
+        their own arm (one-hand runs are left as they are)."""
+        if not (self._pairing.arm_seeds and (self.bimanual or self.pair_side)):
             return dict(self.refine)
         from synmandex_data.execute.pairs import arm_reach_points
 
@@ -130,7 +133,8 @@ class GenerateJob:
         out, timings = [], {}
         for k, side in enumerate(("left", "right")):
             hand = next(h for h in self.hands if h.split("_")[-1] == side)
-            grasps, t = replace(self, hands=[hand], pairing={"arm_seeds": self._pairing.arm_seeds})._grasps(asset, seed + k)
+            sub = replace(self, hands=[hand], pairing={"arm_seeds": self._pairing.arm_seeds}, pair_side=True)
+            grasps, t = sub._grasps(asset, seed + k)
             out.append(grasps)
             for key, v in t.items():
                 timings[key] = timings.get(key, 0.0) + v

@@ -39,11 +39,13 @@ pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
   branches: 2             # closed-form UR5e branches per grasp and yaw tried in the pre-pairing (nearest home first)
   rounds: 2               # matching rounds (hands of pairs that IK rejects are matched again)
   hand_margin: 0.005      # m, least clearance between the two hands' collision spheres
-  arm_seeds: false        # random seeds drawn toward their own arm: wrist rolled toward its UR5e shoulder +-
-                          # refine.init_random.roll_jitter_deg, one-hand seeds on their arm's y half (either mode)
-  seeds: index            # joint mode, human_prior seeds: index (i-th left + i-th right sample) | arm_aware
-                          # (seed_oversample x n_seeds retargeted per side, paired where both arms reach, then refined together)
-  seed_oversample: 4
+  arm_seeds: true         # two-hand random seeds drawn toward their own arm: wrist rolled toward its UR5e shoulder +-
+                          # refine.init_random.roll_jitter_deg, side jobs on their arm's y half (either mode; one-hand runs unchanged)
+                          # (held-out 8 x 16, joint: IK 4.7 -> 25.8 % of executed, 1 -> 11 episodes; docs/generate_heldout_summary.md)
+  seeds: arm_aware        # joint mode, human_prior seeds: index (i-th left + i-th right sample) | arm_aware
+                          # (seed_oversample x n_seeds retargeted per side, paired where both arms reach, then refined together;
+                          # held-out 8 x 16: IK 11.3 -> 35.3 % of executed, 5 -> 17 episodes)
+  seed_oversample: 4      # prior draws per kept pair and side (replaces retarget.seed_filter.oversample for these seeds)
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes

@@ -50,17 +50,18 @@ class PairingConfig:
     """``mode``: ``joint`` (bimanual seeds refined together, the paper's protocol) or ``arm_aware``
     (see the module docstring); ``branches``: closed-form branches per grasp and yaw kept for the
     pre-pairing (nearest home first); ``rounds``: matching rounds; ``hand_margin``: m, least
-    clearance between the two hands' collision spheres; ``arm_seeds``: random seeds drawn toward their
-    own arm (:func:`arm_reach_points` as ``init_random.reach_from``, one-hand seeds on their side's y
-    half), in either mode."""
+    clearance between the two hands' collision spheres; ``arm_seeds``: a two-hand run's random seeds
+    drawn toward their own arm (:func:`arm_reach_points` as ``init_random.reach_from``, one-hand side
+    seeds on their side's y half), in either mode. Defaults: the measured best two-hand setting
+    (docs/generate_heldout_summary.md, runs J / P)."""
 
     mode: str = "joint"
     branches: int = 2
     rounds: int = 2
     hand_margin: float = HAND_MARGIN
-    arm_seeds: bool = False
-    seeds: str = "index"
-    """joint mode, human-prior seeds: ``index`` (i-th left + i-th right sample) or ``arm_aware``
+    arm_seeds: bool = True
+    seeds: str = "arm_aware"
+    """joint mode, prior seeds (``human_prior`` / ``retarget_only``): ``index`` (i-th left + i-th right sample) or ``arm_aware``
     (``seed_oversample`` x ``n_seeds`` samples per side retargeted, paired by :func:`pair_seeds`)"""
     seed_oversample: int = 4
 

@@ -23,9 +23,11 @@ def test_pairing_modes_are_validated():
         _job(pairing={"mode": "sideways"})
 
 
-def test_arm_seeds_put_the_arm_bases_into_the_random_init_and_leave_the_default_alone():
-    assert _job()._refine_dict() == {"init_random": {"oversample": 2}}
-    init = _job(pairing={"arm_seeds": True})._refine_dict()["init_random"]
+def test_arm_seeds_put_the_arm_bases_into_a_two_hand_runs_random_init_only():
+    assert _job(pairing={"arm_seeds": False})._refine_dict() == {"init_random": {"oversample": 2}}
+    assert _job(hands=["xhand_right"])._refine_dict() == {"init_random": {"oversample": 2}}  # unimanual: unchanged
+    assert _job(hands=["xhand_left"], pair_side=True)._refine_dict()["init_random"]["side_halves"] is True
+    init = _job()._refine_dict()["init_random"]  # the default for two hands
     assert init["oversample"] == 2 and init["side_halves"] is True
     left, right = init["reach_from"]["left"], init["reach_from"]["right"]
     assert left[1] > 0 > right[1] and left[0] == pytest.approx(-0.7)  # the base at x = -0.6, object at x = 0.1
