@@ -61,8 +61,9 @@ class PairingConfig:
     hand_margin: float = HAND_MARGIN
     arm_seeds: bool = True
     seeds: str = "arm_aware"
-    """joint mode, prior seeds (``human_prior`` / ``retarget_only``): ``index`` (i-th left + i-th right sample) or ``arm_aware``
-    (``seed_oversample`` x ``n_seeds`` samples per side retargeted, paired by :func:`pair_seeds`)"""
+    """joint mode, prior seeds (``human_prior`` / ``retarget_only``): ``index`` (i-th left + i-th right
+    sample) or ``arm_aware`` (``seed_oversample`` x ``n_seeds`` samples per side retargeted, paired by
+    :func:`pair_seeds`)"""
     seed_oversample: int = 4
 
     @classmethod

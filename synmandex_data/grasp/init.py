@@ -35,12 +35,12 @@ class RandomInitConfig:
     seed kept, and the table clearance (m) of the hand's collision spheres a kept seed needs.
 
     Arm-aware draws (off by default): ``reach_from`` maps a side to the point (3,) the arm reaches
-    from (table frame = the frame of the object's rest pose: the Lift env's world with the object
-    at ``object_xy = (0, 0)``; m), e.g. its UR5e base; the hand's roll about the approach axis then points its finger axis along
-    the palm-from-base direction (projected normal to the approach), +- ``roll_jitter_deg`` uniform.
-    ``side_halves``: one-hand seeds also keep to their side's y half (left +y, right -y), as
-    bimanual seeds always do; ``side_cone_deg``: on a half, only hull points whose outward normal is
-    within this angle (deg) of the half's table y direction (hands on the sides facing their arms)."""
+    from (table frame = the frame of the object's rest pose: the Lift env's world with the object at
+    ``object_xy = (0, 0)``; m), e.g. its UR5e base; the hand's roll about the approach axis then
+    points its finger axis along the palm-from-base direction (projected normal to the approach),
+    +- ``roll_jitter_deg`` uniform. ``side_halves``: one-hand seeds also keep to their side's y half
+    (left +y, right -y), as bimanual seeds always do; ``side_cone_deg``: on a half, only hull points
+    whose outward normal is within this angle (deg) of the half's table y direction."""
 
     distance_min: float = 0.02
     distance_max: float = 0.05

@@ -79,7 +79,8 @@ def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_co
     joints = {s: q_home[hand_slices(s)[1]] for s in ("left", "right")}
     crossed = roots["left"].copy()
     crossed[1, 3] = roots["right"][1, 3] + 0.15  # 5 cm past the centre line, on the right arm's side
-    left = [_grasp("left", crossed, joints["left"], w_obj, 0.9, 0), _grasp("left", roots["left"], joints["left"], w_obj, 0.1, 1)]
+    left = [_grasp("left", crossed, joints["left"], w_obj, 0.9, 0),
+            _grasp("left", roots["left"], joints["left"], w_obj, 0.1, 1)]
     right = [_grasp("right", roots["right"], joints["right"], w_obj, 0.2, 0)]
     executor = ObjectExecutor(asset, cfg, object_dir=ref.object_dir)
     try:
