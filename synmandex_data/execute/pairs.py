@@ -1,27 +1,31 @@
-"""Arm-aware two-hand keyframes for the generator: one-hand grasps of each side paired where BOTH arms reach.
+"""Arm-aware two-hand keyframes for the generator: hands paired where BOTH UR5e arms reach them.
 
-A jointly refined bimanual grasp (``pairing.mode=joint``) knows nothing of the two UR5e arms: its
-hands sit on arbitrary sides of the object and, at the table yaws where each wrist alone is
-reachable, the two arms usually overlap or dip into the table (docs/generate_heldout_summary.md, runs
-B / E / I). ``pairing.mode=arm_aware`` instead refines ``n_seeds`` left and ``n_seeds`` right one-hand
-grasps and pairs them here, per object:
+A bimanual grasp refined from arbitrary seeds knows nothing of the two arms: at the table yaws where each
+wrist alone is reachable the two arms usually overlap or dip into the table (docs/generate_heldout_summary.md,
+runs B / E / I / J1 / P1). The shared pre-pairing check, per table yaw of ``execute.yaws``:
 
-1. per grasp and table yaw of ``execute.yaws``: the closed-form UR5e branches of its own arm that pass
-   the sphere collision check with the other arm at home (:meth:`.stage.ObjectExecutor.wrist_branches`),
-   the ``branches`` nearest home kept;
-2. pre-pairing: per yaw, every (left grasp, right grasp) combination of those branches is merged
-   (:func:`synmandex_data.tasks.pairing.merge_configurations`) and kept when the merged configuration
-   passes the full collision check (left-right arms, self, table, arm-object under the IK margins) and
-   the two hands keep ``hand_margin`` m apart (:func:`synmandex_data.tasks.pairing.hand_clearance`);
-3. greedy matching, best summed Q1 first, each grasp in at most one pair; a pair's yaws ordered by the
-   farthest-from-home joint (rad) of its best compatible branch combination;
-4. the paired keyframes (:func:`synmandex_data.tasks.pairing.pair_grasp`) go through the generator's
-   own two-hand IK (:meth:`.stage.ObjectExecutor.solve_keyframes`, both arms at once, left-right
-   collision term on) on their first ``execute.ik_yaws`` compatible yaws, plus the hand-clearance
-   check on the solution; the hands of pairs that IK rejects are matched again (``rounds`` times).
+1. per hand: the closed-form UR5e branches of its own arm that pass the sphere collision check with the
+   other arm at home (:meth:`.stage.ObjectExecutor.wrist_branches`), the ``branches`` nearest home kept;
+2. per (left, right) combination of those branches: the merged configuration
+   (:func:`synmandex_data.tasks.pairing.merge_configurations`) must pass the full collision check (arms
+   left-right, self, table, arm-object under the IK margins) and keep the two hands ``hand_margin`` m apart
+   (:func:`synmandex_data.tasks.pairing.hand_clearance`) -- :func:`compatible`;
+3. greedy matching (:func:`match`), each hand in at most one pair.
 
-Hands without any pair are labelled ``ik_unreachable`` (no yaw where its own arm reaches it) or
-``arm_collision`` (reachable alone, but no partner whose arm fits beside it).
+Used two ways (``pairing`` config of ``generate``):
+
+- :func:`pair_seeds` (``pairing.seeds=arm_aware``, the default for prior seeds): one-hand prior seeds of
+  each side paired BEFORE the joint refinement (inter-hand term on, the paper's protocol);
+- :func:`pair_and_solve` (``pairing.mode=arm_aware``): one-hand grasps refined per side, paired AFTER
+  refinement (best summed Q1 first, a pair's yaws cheapest first), then the generator's two-hand IK
+  (:meth:`.stage.ObjectExecutor.solve_keyframes`) on their first ``execute.ik_yaws`` compatible yaws plus
+  the hand-clearance check on the solution; the hands of pairs that IK rejects are matched again
+  (``rounds`` times). Hands without any pair are ``ik_unreachable`` (no yaw where its own arm reaches it)
+  or ``arm_collision`` (reachable alone, but no partner fits beside it). On small objects two one-hand
+  grasps overlap (measured: 3 of 368 arm-compatible combinations keep the hands apart), so this mode
+  suits large objects.
+
+:func:`arm_reach_points` gives the shoulders that ``pairing.arm_seeds`` turns random seeds toward.
 """
 from __future__ import annotations
 
@@ -33,7 +37,6 @@ import numpy as np
 
 from synmandex_data.config import known_fields
 from synmandex_data.records import FailureReason, RefinedGrasp
-
 from synmandex_data.tasks.pairing import HAND_MARGIN, hand_clearance, pair_grasp
 
 from .phases import hand_slices
