@@ -12,6 +12,7 @@ App. B.2 Eq. 15-18; the Shadow variant of App. F through its spec).
 - :mod:`.compare`: residual / pinch / self-collision / timing scores, side by side.
 - :mod:`.seeds`: ``retarget_pregrasps(HumanPreGrasp list, spec) -> RobotSeed list``; retarget-only baseline.
 - :mod:`.selfcollision`: sphere self-collision of a hand spec (non-adjacent links).
+- :mod:`.seedfilter`: the robot-side seed filter (penetration / table after retargeting, repair, oversampling).
 
 Everything takes a :class:`~synmandex_envs.robots.spec.HandSpec`; nothing is specific to one hand.
 Submodules are imported on use (``from synmandex_data.retarget.seeds import retarget_pregrasps``).
