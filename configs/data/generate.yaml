@@ -35,7 +35,8 @@ execute:
 pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
   mode: joint             # joint: n_seeds bimanual seeds refined together (inter-hand term on; the paper's protocol) |
                           # arm_aware: n_seeds left + n_seeds right one-hand grasps, paired where BOTH arms reach them
-                          # (closed-form branches per yaw, merged-configuration collision + hand clearance, then two-hand IK)
+                          # (closed-form branches per yaw, merged-configuration collision + hand clearance, then two-hand IK;
+                          # held-out 8 x (16 + 16): 0 episodes, the one-hand grasps' fingers overlap on small objects)
   branches: 2             # closed-form UR5e branches per grasp and yaw tried in the pre-pairing (nearest home first)
   rounds: 2               # matching rounds (hands of pairs that IK rejects are matched again)
   hand_margin: 0.005      # m, least clearance between the two hands' collision spheres
@@ -45,7 +46,8 @@ pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
   seeds: arm_aware        # joint mode, human_prior seeds: index (i-th left + i-th right sample) | arm_aware
                           # (seed_oversample x n_seeds retargeted per side, paired where both arms reach, then refined together;
                           # held-out 8 x 16: IK 11.3 -> 35.3 % of executed, 5 -> 17 episodes)
-  seed_oversample: 4      # prior draws per kept pair and side (replaces retarget.seed_filter.oversample for these seeds)
+  seed_oversample: 4      # prior draws per kept pair and side (replaces retarget.seed_filter.oversample for these seeds;
+                          # 8 measured on the 3 objects where few pairs fit: 3 -> 9 episodes at ~3x the seed time)
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes
