@@ -2,6 +2,11 @@
 corpus: outputs/corpus
 object_dir: null        # mesh folder the records' objects come from (null: manifest ids)
 checkpoint: outputs/human_prior/prior.pt
+frame: object           # object: mesh + records in the object frame (the prior never sees the table); table: the
+                        #   object at its rest pose, table top at z = -0.05 m (human_prior/frames.py), records
+                        #   carried there; stored in the checkpoint, sample-prior / generate follow it
+yaw_augment: 8          # table frame: copies of each object + its records turned about the table's up axis
+                        #   (evenly spaced from a random offset; 1 = the rest pose only)
 device: cpu
 threads: 1              # torch threads (null: torch's default, one per core)
 bps: {n_points: 1024, radius: 0.2, seed: 0}

@@ -9,6 +9,12 @@ Per-object library function: :func:`sample_object` (a loaded :class:`HumanPrior`
 -> HumanPreGrasp records). ``sample-prior`` runs it over the selected objects with
 :func:`synmandex_data.runner.run_objects` and writes one ``<out_dir>/<object_id>.npz`` per object
 (a corpus-style folder that ``retarget records=<out_dir>`` and :func:`.corpus.load_corpus` read).
+
+Frames (:mod:`.frames`): ``train-prior frame=table`` trains in the table (rest) frame with
+``yaw_augment`` yaw copies per object; the checkpoint stores its frame, and :func:`load_prior` /
+:func:`sample_object` honour it (object-frame codes and samples for ``object`` and for older
+checkpoints; the rested mesh's code and samples carried back to the object frame for ``table``),
+so ``sample-prior``, ``generate`` and ``benchmarks/seed_quality.py`` need no setting for it.
 """
 from __future__ import annotations
 
@@ -24,12 +30,15 @@ import torch
 from synmandex_data.config import known_fields, plain
 
 from .bps import BPSEncoder
-from .diffusion import LAYOUT, DiffusionConfig, PreGraspDiffusion, draw_labels, load_checkpoint, vectors_to_records
+from .diffusion import DiffusionConfig, PreGraspDiffusion, draw_labels, load_checkpoint, vectors_to_records
+from .frames import TABLE_Z, check_frame, inverse, table_from_object, transform_mesh, transform_records, \
+    transform_vectors, yaw
 from .records import HumanPreGrasp, load_records
 from .train import TrainConfig, train_from_records
 
 __all__ = ["train_prior", "sample_prior", "eval_prior", "SampleConfig", "HumanPrior", "load_prior", "cached_prior",
-           "sample_object", "SampleJob", "keypoint_heights", "above_table"]
+           "sample_object", "SampleJob", "keypoint_heights", "above_table", "table_training_set", "FRAME_TURNS",
+           "TABLE_YAWS"]
 
 
 class PriorCommandError(ValueError):
@@ -68,12 +77,48 @@ def train_prior(cfg) -> None:
     set_threads(c.get("threads", 1))
     recs = _load(c["corpus"])
     enc = _bps_encoder(c.get("bps"))
-    codes = {oid: enc.encode(_asset(oid, c.get("object_dir"))) for oid in sorted({r.object_id for r in recs})}
-    dcfg = DiffusionConfig(bps_dim=enc.n_points, **dict(c.get("model") or {}))
+    frame = check_frame(str(c.get("frame") or "object"))
     tcfg = TrainConfig(**dict(c.get("train") or {}))
-    res = train_from_records(recs, codes, c["checkpoint"], dcfg, tcfg, device=c.get("device", "cpu"), log=print)
-    print(f"trained on {len(recs)} records / {len(codes)} objects in {res.seconds:.0f}s; "
-          f"loss {res.losses[0]:.3f} -> {res.losses[-1]:.3f}; checkpoint {c['checkpoint']}")
+    ids = sorted({r.object_id for r in recs})
+    assets = {oid: _asset(oid, c.get("object_dir")) for oid in ids}
+    if frame == "object":
+        rows, codes, keys = recs, {oid: enc.encode(a) for oid, a in assets.items()}, None
+        extra = {"frame": "object"}
+    else:
+        n_yaw = int(c.get("yaw_augment", 8))
+        rows, codes, keys = table_training_set(recs, assets, enc, n_yaw, tcfg.seed)
+        extra = {"frame": "table", "table_z": TABLE_Z, "yaw_augment": n_yaw, "n_records": len(recs), "object_ids": ids}
+    dcfg = DiffusionConfig(bps_dim=enc.n_points, **dict(c.get("model") or {}))
+    res = train_from_records(rows, codes, c["checkpoint"], dcfg, tcfg, device=c.get("device", "cpu"), log=print,
+                             code_keys=keys, extra=extra)
+    print(f"trained on {len(recs)} records / {len(ids)} objects ({frame} frame, {len(rows)} rows / {len(codes)} "
+          f"codes) in {res.seconds:.0f}s; loss {res.losses[0]:.3f} -> {res.losses[-1]:.3f}; checkpoint {c['checkpoint']}")
+
+
+def table_training_set(records: list[HumanPreGrasp], assets: dict, encoder: BPSEncoder, n_yaw: int,
+                       seed: int) -> tuple[list[HumanPreGrasp], dict[str, np.ndarray], list[str]]:
+    """Records (object frame) carried into the table frame of their object, ``n_yaw`` copies per
+    object turned about the table's up axis (n_yaw = 1: yaw 0 only; more: evenly spaced from a
+    random offset per object, ``seed``), with the BPS code of the object so placed.
+
+    Returns (rows, codes by key ``<object_id>@yaw<k>``, each row's key)."""
+    if n_yaw < 1:
+        raise PriorCommandError(f"yaw_augment must be >= 1, got {n_yaw}")
+    rng = np.random.default_rng(seed)
+    by_obj: dict[str, list[HumanPreGrasp]] = {}
+    for r in records:
+        by_obj.setdefault(r.object_id, []).append(r)
+    rows, codes, keys = [], {}, []
+    for oid in sorted(by_obj):
+        base = table_from_object(assets[oid])
+        offset = rng.uniform(0, 2 * np.pi) if n_yaw > 1 else 0.0
+        for k in range(n_yaw):
+            T = yaw(offset + 2 * np.pi * k / n_yaw) @ base
+            key = f"{oid}@yaw{k}"
+            codes[key] = encoder.encode(transform_mesh(assets[oid].mesh, T), object_id=key)
+            rows += transform_records(by_obj[oid], T)
+            keys += [key] * len(by_obj[oid])
+    return rows, codes, keys
 
 
 # ----------------------------------------------------------------------------------------- sampling
@@ -94,11 +139,12 @@ class SampleConfig:
     # (draw order), topped up by the highest others. oversample=1 keeps every draw.
     oversample: int = 8
     table_clearance: float = 0.008
-    # The prior's proposals are tied to the object frame, and a held-out object's frame can put
-    # them all under the table (handlebar_011's up axis is opposite to every training handlebar's).
-    # ``frames`` > 1 splits the draws over the object turned by the first ``frames`` of
-    # FRAME_TURNS (BPS of the turned mesh, samples turned back: exact grasps of the same object),
-    # so the table filter can keep proposals on the free side.
+    # An object-frame prior's proposals are tied to the object frame, and a held-out object's frame
+    # can put them all under the table (handlebar_011's up axis is opposite to every training
+    # handlebar's). ``frames`` > 1 splits the draws over the object turned by the first ``frames``
+    # of FRAME_TURNS (BPS of the turned mesh, samples turned back: exact grasps of the same
+    # object), so the table filter can keep proposals on the free side. A table-frame prior turns
+    # the rested object about the table's up axis instead (TABLE_YAWS): the table stays under it.
     frames: int = 4
 
     @classmethod
@@ -109,17 +155,31 @@ class SampleConfig:
 @dataclass
 class HumanPrior:
     """A loaded SynManDex-Human checkpoint with its BPS encoder (``label_combos``: the training
-    mix of [side, type, role, count] rows the unspecified labels are drawn from)."""
+    mix of [side, type, role, count] rows the unspecified labels are drawn from; ``frame``: the
+    frame it was trained in, :mod:`.frames`, with ``table_z`` the table height of a table frame)."""
 
     model: PreGraspDiffusion
     encoder: BPSEncoder
     label_combos: list = field(default_factory=list)
+    frame: str = "object"
+    table_z: float = TABLE_Z
+
+    def frame_turns(self, asset, k: int) -> list[np.ndarray]:
+        """The first ``k`` 4x4 transforms (object frame -> the frame the prior is asked in) of
+        ``asset``: FRAME_TURNS for an object-frame prior, TABLE_YAWS after the rest pose for a
+        table-frame one."""
+        if self.frame == "object":
+            return [_homogeneous(t) for t in FRAME_TURNS[:k]]
+        base = table_from_object(asset, self.table_z)
+        return [yaw(a) @ base for a in TABLE_YAWS[:k]]
 
 
 def load_prior(checkpoint: str | Path, bps: dict | None = None, device: str | torch.device = "cpu") -> HumanPrior:
-    """Load ``checkpoint`` on ``device``; ``bps``: ``{n_points, radius, seed}`` of the encoder it was trained with."""
+    """Load ``checkpoint`` on ``device``; ``bps``: ``{n_points, radius, seed}`` of the encoder it was
+    trained with. The frame comes from the checkpoint (checkpoints without one: ``object``)."""
     model, extra = load_checkpoint(checkpoint, device=device)
-    return HumanPrior(model, _bps_encoder(bps), list(extra.get("label_combos", [])))
+    return HumanPrior(model, _bps_encoder(bps), list(extra.get("label_combos", [])),
+                      check_frame(str(extra.get("frame", "object"))), float(extra.get("table_z", TABLE_Z)))
 
 
 @functools.lru_cache(maxsize=2)
@@ -145,39 +205,47 @@ def sample_object(prior: HumanPrior, asset, cfg: SampleConfig, seed: int) -> lis
     lab = draw_labels(prior.label_combos, m, rng, cfg.side, cfg.grasp_type, cfg.hand_role)
     k = max(1, min(int(cfg.frames), len(FRAME_TURNS), m))
     chunks = np.array_split(np.arange(m), k)  # frame j proposes draws chunks[j]; frame 0 is the object as is
-    h = np.concatenate([_sample_turned(prior, asset, FRAME_TURNS[j], lab[idx], cfg, gen)
-                        for j, idx in enumerate(chunks)])
+    turns = prior.frame_turns(asset, k)
+    h = np.concatenate([_sample_turned(prior, asset, turns[j], lab[idx], cfg, gen) for j, idx in enumerate(chunks)])
     records = vectors_to_records(h, lab, object_id=asset.object_id)
     return records if m == n else above_table(records, asset, n, float(cfg.table_clearance))
 
 
-# Rotations (object frame, about the object-frame origin) the prior is also asked about: identity,
-# then a half turn about z, x and y.
+# Rotations (object frame, about the object-frame origin) an object-frame prior is also asked
+# about: identity, then a half turn about z, x and y.
 FRAME_TURNS = tuple(np.diag(d).astype(np.float64) for d in ([1, 1, 1], [-1, -1, 1], [1, -1, -1], [-1, 1, -1]))
+# Yaws (rad, about the table's up axis) a table-frame prior is asked about: the rest pose, then
+# turned half, a quarter and three quarters.
+TABLE_YAWS = (0.0, np.pi, 0.5 * np.pi, 1.5 * np.pi)
+
+
+def _homogeneous(turn: np.ndarray) -> np.ndarray:
+    """A 3x3 rotation or a 4x4 transform as a 4x4 transform."""
+    turn = np.asarray(turn, dtype=np.float64)
+    if turn.shape == (4, 4):
+        return turn
+    T = np.eye(4)
+    T[:3, :3] = turn
+    return T
 
 
 def _sample_turned(prior: HumanPrior, asset, turn: np.ndarray, lab: np.ndarray, cfg: SampleConfig,
                    gen: torch.Generator) -> np.ndarray:
-    """Pre-grasp vectors (len(lab), 29) for ``asset``, proposed by the prior for the object turned by
-    ``turn`` (3x3) and turned back: wrist position and both 6D rotation columns rotate by turn^T."""
-    if np.allclose(turn, np.eye(3)):
+    """Pre-grasp vectors (len(lab), 29) for ``asset`` (object frame), proposed by the prior for the
+    object carried by ``turn`` (3x3 rotation or 4x4 transform, object frame -> the frame asked in)
+    and carried back by its inverse: wrist position as a point, both 6D rotation columns as directions."""
+    T = _homogeneous(turn)
+    if np.allclose(T, np.eye(4)):
         code = prior.encoder.encode(asset)
     else:
-        import trimesh
-
-        mesh = trimesh.Trimesh(asset.mesh.vertices @ turn.T, asset.mesh.faces, process=False)
-        code = prior.encoder.encode(mesh, object_id=f"{asset.object_id}-turn")
+        code = prior.encoder.encode(transform_mesh(asset.mesh, T), object_id=f"{asset.object_id}-turn")
     code_t = torch.as_tensor(code)
     lab_t = torch.as_tensor(lab)
     if int(cfg.ddim_steps) > 0:
         h = prior.model.sample_ddim(code_t, lab_t, len(lab), steps=int(cfg.ddim_steps), generator=gen)
     else:
         h = prior.model.sample(code_t, lab_t, len(lab), generator=gen)
-    h = h.cpu().numpy().astype(np.float64)
-    for sl in (LAYOUT.wrist_pos, slice(LAYOUT.wrist_rot6d.start, LAYOUT.wrist_rot6d.start + 3),
-               slice(LAYOUT.wrist_rot6d.start + 3, LAYOUT.wrist_rot6d.stop)):
-        h[:, sl] = h[:, sl] @ turn  # row vectors: (turn^T v)^T = v^T turn
-    return h.astype(np.float32)
+    return transform_vectors(h.cpu().numpy().astype(np.float64), inverse(T)).astype(np.float32)
 
 
 def keypoint_heights(records: list[HumanPreGrasp], asset) -> np.ndarray:
@@ -250,14 +318,22 @@ def eval_prior(cfg) -> None:
     from .evaluate import evaluate_heldout
 
     c = plain(cfg)
-    model, _ = load_checkpoint(c["checkpoint"], device=c.get("device", "cpu"))
+    prior = load_prior(c["checkpoint"], c.get("bps"), device=c.get("device", "cpu"))
     train = _load(c["corpus"])
     ref = _load(c["reference"])
-    enc = _bps_encoder(c.get("bps"))
+    enc = prior.encoder
     object_dir = c.get("object_dir")
     ids = sorted({r.object_id for r in train} | {r.object_id for r in ref})
     codes = {i: enc.encode(_asset(i, object_dir)) for i in ids}
-    meshes = {i: _asset(i, object_dir).mesh for i in sorted({r.object_id for r in ref})}
-    scores = evaluate_heldout(model, meshes, ref, train, codes, n=int(c["n"]), ddim_steps=int(c["ddim_steps"]) or None,
-                              seed=int(c["seed"]))
+    ref_ids = sorted({r.object_id for r in ref})
+    meshes = {i: _asset(i, object_dir).mesh for i in ref_ids}
+    frames = None
+    if prior.frame != "object":  # the prior's condition: the rested mesh (yaw 0); samples carried back
+        frames = {}
+        for i in ref_ids:
+            a = _asset(i, object_dir)
+            T = prior.frame_turns(a, 1)[0]
+            frames[i] = (enc.encode(transform_mesh(a.mesh, T), object_id=f"{i}-{prior.frame}"), T)
+    scores = evaluate_heldout(prior.model, meshes, ref, train, codes, n=int(c["n"]),
+                              ddim_steps=int(c["ddim_steps"]) or None, seed=int(c["seed"]), prior_frames=frames)
     print(json.dumps(scores, indent=1))

@@ -100,8 +100,16 @@ def evaluate_heldout(
     n: int = 32,
     ddim_steps: int | None = 20,
     seed: int = 0,
+    prior_frames: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> dict[str, dict[str, float]]:
-    """Mean scores over held-out objects for "prior", "nn" and (for scale) "reference" (its own diversity)."""
+    """Mean scores over held-out objects for "prior", "nn" and (for scale) "reference" (its own diversity).
+
+    ``bps_codes``: object-frame codes (the nn retrieval, and the prior's condition by default).
+    ``prior_frames``: per held-out object (code, T) for a prior trained in another frame (table):
+    it is conditioned on ``code`` and its samples are carried back to the object frame by T^-1
+    (T: 4x4 object frame -> that frame)."""
+    from .frames import inverse, transform_vectors
+
     train_ids = sorted({r.object_id for r in train_records})
     train_codes = np.stack([bps_codes[i] for i in train_ids])
     gen = torch.Generator(device=model.device).manual_seed(seed)
@@ -112,7 +120,8 @@ def evaluate_heldout(
         if not ref:
             continue
         geo = SurfaceDistance(mesh, seed=seed)
-        code = torch.as_tensor(bps_codes[oid], dtype=torch.float32)
+        code, T = (prior_frames or {}).get(oid, (bps_codes[oid], np.eye(4)))
+        code = torch.as_tensor(code, dtype=torch.float32)
         # Labels drawn from the reference's mix, so both methods answer the same request distribution.
         pick = rng.integers(0, len(ref), n)
         lab = torch.tensor(np.stack([labels_for(ref[i].side, ref[i].grasp_type, ref[i].hand_role) for i in pick]))
@@ -120,7 +129,7 @@ def evaluate_heldout(
             h = model.sample_ddim(code, lab, n, steps=ddim_steps, generator=gen)
         else:
             h = model.sample(code, lab, n, generator=gen)
-        props = vectors_to_records(h.cpu().numpy(), lab.numpy(), object_id=oid)
+        props = vectors_to_records(transform_vectors(h.cpu().numpy(), inverse(T)), lab.numpy(), object_id=oid)
         per["prior"].append(score_proposals(props, ref, geo))
         nn_id = train_ids[int(np.argmin(np.linalg.norm(train_codes - bps_codes[oid], axis=1)))]
         nn_recs = [r for r in train_records if r.object_id == nn_id]

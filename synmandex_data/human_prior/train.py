@@ -81,7 +81,10 @@ def train_prior(
     model.train()
     for step in range(tc.steps):
         idx = torch.randint(0, n, (tc.batch_size,), device=device, generator=gen)
-        loss = model.loss(x[idx], table, lab[idx], generator=gen, obj_index=obj_of[idx])
+        # The object MLP runs on the batch's distinct codes only (yaw-augmented table-frame training
+        # has more codes than a batch has rows).
+        used, inv = torch.unique(obj_of[idx], return_inverse=True)
+        loss = model.loss(x[idx], table[used], lab[idx], generator=gen, obj_index=inv)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         torch.nn.utils.clip_grad_norm_(model.net.parameters(), 1.0)
@@ -109,13 +112,20 @@ def train_from_records(
     train_cfg: TrainConfig | None = None,
     device: torch.device | str = "cpu",
     log: Callable[[str], None] | None = None,
+    code_keys: Sequence[str] | None = None,
+    extra: dict | None = None,
 ) -> TrainResult:
-    """Train on corpus records; ``bps_codes`` maps object_id -> BPS code. Writes a checkpoint if asked."""
-    missing = sorted({r.object_id for r in records} - set(bps_codes))
+    """Train on corpus records; ``bps_codes`` maps a key -> BPS code, record i uses
+    ``bps_codes[code_keys[i]]`` (default: its object_id). Writes a checkpoint if asked, its ``extra``
+    updated with ``extra`` (e.g. the frame the records and codes are in)."""
+    keys = [r.object_id for r in records] if code_keys is None else list(code_keys)
+    if len(keys) != len(records):
+        raise DiffusionError(f"{len(keys)} code keys for {len(records)} records")
+    missing = sorted(set(keys) - set(bps_codes))
     if missing:
         raise DiffusionError(f"no BPS code for objects {missing[:5]}{'...' if len(missing) > 5 else ''}")
     h, lab = records_to_vectors(records)
-    code = np.stack([np.asarray(bps_codes[r.object_id], dtype=np.float32) for r in records])
+    code = np.stack([np.asarray(bps_codes[k], dtype=np.float32) for k in keys])
     cfg = cfg or DiffusionConfig(bps_dim=code.shape[1])
     res = train_prior(h, lab, code, cfg, train_cfg, device=device, log=log)
     if out_path is not None:
@@ -130,6 +140,6 @@ def train_from_records(
                 # (side, grasp type, role, count) seen in training: sample_prior draws unspecified labels from it.
                 "label_combos": [[*k, v] for k, v in sorted(
                     Counter((r.side, r.grasp_type, r.hand_role) for r in records).items())],
-            },
+            } | dict(extra or {}),
         )
     return res
