@@ -2,10 +2,12 @@
 
     python benchmarks/policy.py [--policy pointnet] [--points 2048] [--device cpu|cuda] [--threads N]
                                 [--train-batch 32] [--train-steps 5] [--reps 20]
+    python benchmarks/policy.py --tf CKPT [CKPT ...] --tf-dataset DATASET [--frames 128]
     python benchmarks/policy.py --overfit DATASET [--policy pointnet] [--frames 128] [--steps 400]
                                 [--train-batch 32] [--lr 1e-3] [--lr-schedule cosine --warmup 20]
                                 [--set key=value ...]
 
+``--tf``: teacher-forced L2 (the same measure) of trained checkpoints on any dataset's frames, e.g. held-out demos.
 ``--overfit``: trains on ``--frames`` frames of a dataset (evenly spaced) and prints the teacher-forced L2
 (36-D norm, rad, per chunk step, TN mode) on exactly those frames every 50 steps, next to two baselines:
 holding the current joint state and the mean training action. A learnable parameterization drives it
@@ -81,30 +83,56 @@ def bench_fps(n: int, npoint: int, device: str, reps: int) -> None:
             print(f"  FPS {n}->{npoint} batch {b:3d} {backend:9s}: {wall:8.2f} ms wall, {cpu:8.2f} ms CPU")
 
 
+def frames_batch(root: str, frames: int, horizon: int = 16) -> tuple[dict[str, torch.Tensor], object, object]:
+    """``frames`` evenly spaced frames of the dataset at ``root`` as one batch (with ``H``-step chunks),
+    and the opened ``(LeRobotDataset, InMemoryChunks)``."""
+    from synmandex_policy.data import InMemoryChunks, collate, open_dataset
+
+    ds, info = open_dataset(root, horizon)
+    mem = InMemoryChunks(ds, horizon)
+    idx = np.linspace(0, len(mem) - 1, min(frames, len(mem))).astype(int)
+    return collate([mem[int(j)] for j in idx]), (ds, info), (mem, idx)
+
+
+def chunk_l2(pred: torch.Tensor, batch: dict[str, torch.Tensor]) -> float:
+    """Mean over valid chunk steps of the 36-D L2 (rad) between ``pred (B, H, 36)`` and the demo chunk."""
+    valid = ~batch["action_is_pad"]
+    return float(torch.linalg.norm(pred - batch["action"], dim=-1)[valid].mean())
+
+
+def hold_l2(batch: dict[str, torch.Tensor]) -> float:
+    """The hold-the-current-state baseline (``a_{t+k} = q_t``) of :func:`chunk_l2`."""
+    return chunk_l2(batch["observation.state"].unsqueeze(1).expand_as(batch["action"]), batch)
+
+
+def teacher_forced(args) -> int:
+    """Teacher-forced L2 (TN mode, rad) of checkpoint(s) on ``--frames`` frames of ``--tf-dataset``."""
+    from synmandex_policy.checkpoint import load_policy
+
+    full, _, _ = frames_batch(args.tf_dataset, args.frames)
+    print(f"teacher-forced L2 on {len(full['action'])} frames of {args.tf_dataset}: hold state {hold_l2(full):.3f} rad")
+    for ckpt in args.tf:
+        policy, _, trainer = load_policy(ckpt)
+        policy.eval()
+        print(f"  {ckpt} (step {trainer.get('step')}): {chunk_l2(policy.predict_chunk(full), full):.3f} rad", flush=True)
+    return 0
+
+
 def overfit(args) -> int:
     """Fit ``args.frames`` dataset frames; print teacher-forced L2 (rad) every 50 steps."""
-    from synmandex_policy.data import InMemoryChunks, collate, open_dataset
+    from synmandex_policy.data import collate
     from synmandex_policy.trainer import TrainConfig, build_policy, lr_factor
 
     torch.manual_seed(0)
     rng = np.random.default_rng(0)
     overrides = {k: eval(v, {}) if v[:1] in "0123456789-[{(" or v in ("True", "False") else v  # noqa: S307
                  for k, v in (kv.split("=", 1) for kv in args.set)}
-    ds, info = open_dataset(args.overfit, 16)
+    full, (ds, info), (mem, idx) = frames_batch(args.overfit, args.frames)
     policy = build_policy(make_config(args.policy, **overrides), ds, info, TrainConfig(args.overfit, "unused"))
-    mem = InMemoryChunks(ds, policy.config.horizon)
-    idx = np.linspace(0, len(mem) - 1, min(args.frames, len(mem))).astype(int)
-    full = collate([mem[int(j)] for j in idx])
-    valid = ~full["action_is_pad"]
-
-    def l2(pred: torch.Tensor) -> float:
-        return float(torch.linalg.norm(pred - full["action"], dim=-1)[valid].mean())
-
-    hold = full["observation.state"].unsqueeze(1).expand_as(full["action"])
     print(f"overfit {args.policy} {overrides} on {len(idx)} frames of {args.overfit}: lr {args.lr} "
           f"({args.lr_schedule}, warm-up {args.warmup}), batch "
-          f"{args.train_batch}; baselines: hold state {l2(hold):.3f} rad, mean action "
-          f"{l2(policy.normalizer.action_mean.expand_as(full['action'])):.3f} rad", flush=True)
+          f"{args.train_batch}; baselines: hold state {hold_l2(full):.3f} rad, mean action "
+          f"{chunk_l2(policy.normalizer.action_mean.expand_as(full['action']), full):.3f} rad", flush=True)
     opt = torch.optim.AdamW(policy.parameters(), lr=args.lr, weight_decay=1e-4)
     t0 = time.perf_counter()
     for step in range(1, args.steps + 1):
@@ -118,8 +146,8 @@ def overfit(args) -> int:
         opt.step()
         if step % 50 == 0 or step == args.steps:
             policy.eval()
-            print(f"  step {step:4d}: loss {float(loss.detach()):9.1f}, teacher-forced L2 {l2(policy.predict_chunk(full)):.3f}"
-                  f" rad ({time.perf_counter() - t0:.0f} s)", flush=True)
+            print(f"  step {step:4d}: loss {float(loss.detach()):9.1f}, teacher-forced L2 "
+                  f"{chunk_l2(policy.predict_chunk(full), full):.3f} rad ({time.perf_counter() - t0:.0f} s)", flush=True)
     return 0
 
 
@@ -133,6 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--train-steps", type=int, default=5)
     p.add_argument("--reps", type=int, default=20)
     p.add_argument("--overfit", metavar="DATASET", help="learnability check on a dataset folder instead of timings")
+    p.add_argument("--tf", nargs="*", metavar="CKPT", help="teacher-forced L2 of these checkpoints (needs --tf-dataset)")
+    p.add_argument("--tf-dataset", metavar="DATASET")
     p.add_argument("--frames", type=int, default=128)
     p.add_argument("--steps", type=int, default=400)
     p.add_argument("--lr", type=float, default=1e-3)
@@ -144,6 +174,10 @@ def main(argv: list[str] | None = None) -> int:
     torch.set_num_threads(args.threads)
     if args.overfit:
         return overfit(args)
+    if args.tf:
+        if not args.tf_dataset:
+            p.error("--tf needs --tf-dataset")
+        return teacher_forced(args)
     dev = args.device
     name = torch.cuda.get_device_name() if dev == "cuda" else f"CPU, {torch.get_num_threads()} thread(s)"
     cfg = make_config(args.policy, num_points=args.points)
