@@ -46,8 +46,9 @@ pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
   seeds: arm_aware        # joint mode, human_prior seeds: index (i-th left + i-th right sample) | arm_aware
                           # (seed_oversample x n_seeds retargeted per side, paired where both arms reach, then refined together;
                           # held-out 8 x 16: IK 11.3 -> 35.3 % of executed, 5 -> 17 episodes)
-  seed_oversample: 4      # prior draws per kept pair and side (replaces retarget.seed_filter.oversample for these seeds;
-                          # 8 measured on the 3 objects where few pairs fit: 3 -> 9 episodes at ~3x the seed time)
+  seed_oversample: 8      # prior draws per kept pair and side (replaces retarget.seed_filter.oversample for these seeds;
+                          # held-out 8 x 16: 4 -> 8 gives IK 35.3 -> 59.3 %, lift 16.7 -> 28.3 % of executed, 17 -> 32 episodes,
+                          # seed stage 69 -> 179 s, admitted episodes per wall hour unchanged; run P4)
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes

@@ -67,7 +67,7 @@ class PairingConfig:
     """joint mode, prior seeds (``human_prior`` / ``retarget_only``): ``index`` (i-th left + i-th right
     sample) or ``arm_aware`` (``seed_oversample`` x ``n_seeds`` samples per side retargeted, paired by
     :func:`pair_seeds`)"""
-    seed_oversample: int = 4
+    seed_oversample: int = 8
 
     @classmethod
     def from_dict(cls, values: dict | None) -> "PairingConfig":
