@@ -162,6 +162,8 @@ class GenerateJob:
     def _prior_seeds(self, asset, seed: int):
         if self.bimanual and self._pairing.seeds == "arm_aware":
             return self._arm_paired_seeds(asset, seed)
+        if not self.bimanual and self._pairing.reach_seeds:
+            return self._reachable_seeds(asset, seed)
         from synmandex_data.human_prior.commands import SampleConfig, cached_prior, sample_object
 
         prior = cached_prior(str(self.prior["checkpoint"]), dict(self.prior.get("bps") or {}), self.device)
@@ -177,25 +179,43 @@ class GenerateJob:
         return self._retarget(records, seed, self.source, asset)
 
 
+    def _oversampled_seeds(self, asset, hand: str, seed: int) -> list:
+        """``pairing.seed_oversample`` x ``n_seeds`` one-hand prior seeds of ``hand``, retargeted and
+        seed-filtered with every drawn seed kept (passing ones first): the arm-aware choice that
+        follows replaces the seed filter's own oversampling (the same number of prior draws)."""
+        from dataclasses import replace
+
+        retarget = {**self.retarget, "seed_filter": {**dict(self.retarget.get("seed_filter") or {}), "oversample": 1}}
+        sub = replace(self, hands=[hand], n_seeds=int(self._pairing.seed_oversample) * int(self.n_seeds),
+                      pairing={"reach_seeds": False}, retarget=retarget)
+        return sub._prior_seeds(asset, seed)
+
+    def _reachable_seeds(self, asset, seed: int):
+        """pairing.reach_seeds (one hand): the oversampled seeds whose own arm reaches them first
+        (:func:`synmandex_data.execute.pairs.reachable_seeds`), ``n_seeds`` kept."""
+        from synmandex_data.execute.pairs import reachable_seeds
+        from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
+
+        drawn = self._oversampled_seeds(asset, self.hands[0], seed)
+        executor = ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device)
+        try:
+            seeds, n_ok = reachable_seeds(executor, drawn, int(self.n_seeds), self._pairing.branches, seed)
+        finally:
+            executor.close()
+        print(f"[generate] {asset.object_id}: {n_ok} of {len(seeds)} seeds reachable by their arm "
+              f"(from {len(drawn)} drawn)", flush=True)
+        return seeds
+
     def _arm_paired_seeds(self, asset, seed: int):
         """pairing.seeds=arm_aware: ``seed_oversample`` x ``n_seeds`` one-hand prior seeds per side (left
         RNG seed ``seed``, right ``seed + 1``, as :func:`paired_samples`), retargeted (and seed-filtered,
         all kept) per side, then ``n_seeds`` two-hand seeds paired where both arms reach
         (:func:`synmandex_data.execute.pairs.pair_seeds`)."""
-        from dataclasses import replace
-
         from synmandex_data.execute.pairs import pair_seeds
         from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
 
-        per_side = []
-        # the pairing replaces the seed filter's oversampling (the same number of prior draws): every
-        # drawn seed is filtered / repaired and kept, the pairing then chooses n_seeds pairs
-        retarget = {**self.retarget, "seed_filter": {**dict(self.retarget.get("seed_filter") or {}), "oversample": 1}}
-        for k, side in enumerate(("left", "right")):
-            hand = next(h for h in self.hands if h.split("_")[-1] == side)
-            sub = replace(self, hands=[hand], n_seeds=int(self._pairing.seed_oversample) * int(self.n_seeds), pairing={},
-                          retarget=retarget)
-            per_side.append(sub._prior_seeds(asset, seed + k))
+        per_side = [self._oversampled_seeds(asset, next(h for h in self.hands if h.split("_")[-1] == side), seed + k)
+                    for k, side in enumerate(("left", "right"))]
         executor = ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device)
         try:
             seeds, n_fit = pair_seeds(executor, per_side[0], per_side[1], int(self.n_seeds), self._pairing, seed)

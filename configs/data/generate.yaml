@@ -32,7 +32,7 @@ execute:
            approach_hand_clearance: 0.01, pregrasp_offset_max: 0.12, pregrasp_offset_step: 0.03}
   appearance: false       # Table 13 per-episode object HSV / table RGB / roughness randomization (visual only: the synthetic cloud ignores it)
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
-pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
+pairing:                  # arm-aware seed and keyframe choice (synmandex_data/execute/pairs.py): two-hand runs, and reach_seeds for one hand
   mode: joint             # joint: n_seeds bimanual seeds refined together (inter-hand term on; the paper's protocol) |
                           # arm_aware: n_seeds left + n_seeds right one-hand grasps, paired where BOTH arms reach them
                           # (closed-form branches per yaw, merged-configuration collision + hand clearance, then two-hand IK;
@@ -49,6 +49,8 @@ pairing:                  # two-hand runs only (synmandex_data/execute/pairs.py)
   seed_oversample: 8      # prior draws per kept pair and side (replaces retarget.seed_filter.oversample for these seeds;
                           # held-out 8 x 16: 4 -> 8 gives IK 35.3 -> 59.3 %, lift 16.7 -> 28.3 % of executed, 17 -> 32 episodes,
                           # seed stage 69 -> 179 s, admitted episodes per wall hour unchanged; run P4)
+  reach_seeds: false      # one-hand runs, human_prior / retarget_only seeds: seed_oversample x n_seeds drawn, the n_seeds
+                          # whose own arm has a collision-free closed-form branch at some yaw kept first (being measured)
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes

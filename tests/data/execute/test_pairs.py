@@ -161,3 +161,49 @@ def test_pair_seeds_pairs_compatible_one_hand_seeds_first_and_tops_up_by_index()
     np.testing.assert_allclose(two[1].poses[0].position, left[0].poses[0].position)
     np.testing.assert_allclose(two[1].poses[1].position, right[0].poses[0].position)
     assert two[1].provenance.source == "human_prior"
+
+
+@pytest.mark.slow
+def test_reachable_seeds_puts_seeds_the_own_arm_reaches_first_then_tops_up_in_order():
+    """One-hand right seeds: one 60 cm past the right arm's reach, one at the home hand root. The
+    reachable one comes first whatever the given order; with room for both the unreachable one tops
+    up; the seed indices are the new order."""
+    import torch
+
+    from synmandex_data.execute.ik import _robot
+    from synmandex_data.execute.keyframes import matrix_to_pq, object_world_pose
+    from synmandex_data.execute.pairs import reachable_seeds
+    from synmandex_data.execute.phases import hand_slices
+    from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
+    from synmandex_data.records import HandPose, Provenance, RobotSeed
+    from synmandex_data.runner import ObjectSelection
+    from synmandex_envs.robots.bimanual import arm_home_pose
+
+    robot = _robot("cpu", torch.float64, True)
+    q_home = arm_home_pose().astype(np.float64)
+    poses = robot.kin.link_poses(robot.t(q_home)[None])[0].numpy()
+    root = poses[int(robot.root_idx.tolist()[1])]  # the right hand's root at home
+    asset = ObjectSelection.from_config({"object_ids": ["ball_006"]}).resolve()[0][0].load()
+    cfg = ExecuteConfig.from_dict({"object_xy": [root[0, 3], root[1, 3] + 0.15], "yaws": [0.0, 3.1416],
+                                   "record": False})
+    w_obj = object_world_pose(asset.rest_pose.position, asset.rest_pose.quaternion, cfg.object_xy, 0.0)
+
+    def seed(tf, k):
+        pq = matrix_to_pq(np.linalg.inv(w_obj) @ tf)
+        pose = HandPose("right", pq[:3], pq[3:], q_home[hand_slices("right")[1]], "xhand_right")
+        return RobotSeed([pose], Provenance("ball_006", "human_prior", k, 3))
+
+    far = root.copy()
+    far[1, 3] -= 0.6
+    seeds = [seed(far, 0), seed(root, 1)]
+    executor = ObjectExecutor(asset, cfg)
+    try:
+        one, ok1 = reachable_seeds(executor, seeds, 1, 2, seed=0)
+        two, ok2 = reachable_seeds(executor, seeds, 2, 2, seed=0)
+    finally:
+        executor.close()
+    assert (ok1, ok2) == (1, 1)
+    np.testing.assert_allclose(one[0].poses[0].position, seeds[1].poses[0].position)
+    assert [s.provenance.seed_index for s in two] == [0, 1]
+    np.testing.assert_allclose(two[1].poses[0].position, seeds[0].poses[0].position)
+    assert executor._runner is None  # the choice needs no SAPIEN env
