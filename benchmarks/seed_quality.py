@@ -12,7 +12,8 @@ Objects: the held-out split, ``--n-objects`` spread evenly over it (``ObjectSele
 - ``taxonomy``: the taxonomy synthesizer's pre-grasps of the object (``generate source=taxonomy``),
   retargeted, at most ``--n-seeds``;
 - ``prior``: ``--n-seeds`` SynManDex-Human samples (side of ``--hand``), retargeted
-  (``generate source=human_prior``).
+  (``generate source=human_prior``); the checkpoint's frame (object / table) is honoured by
+  ``sample_object``, and printed.
 
 Each seed is scored unrefined (``pipeline.score_unrefined``: the Retarget-only row for the prior)
 and refined (``refine_object``: Optimization-only for random, the full pipeline for the prior),
@@ -342,8 +343,9 @@ def main() -> None:
         print(f"[seed_quality] {asset.object_id} done ({time.perf_counter() - t0:.0f}s)", flush=True)
     model = models[next(iter(models))]
     ref_open = float(_open_reach(model, model.open_pose[None])[0]) * 1e3
+    frame = f"; prior {args.checkpoint} ({prior.frame} frame)" if prior is not None else ""
     print(f"\n{len(refs)} held-out objects x <= {args.n_seeds} seeds, {args.hand}, "
-          f"{rcfg.optimizer.steps} steps; open_ref {ref_open:.1f} mm\n")
+          f"{rcfg.optimizer.steps} steps; open_ref {ref_open:.1f} mm{frame}\n")
     print("\n".join(table2(rows)) + "\n")
     print("\n".join(diagnosis(rows)))
     if args.out:

@@ -131,3 +131,34 @@ def test_turned_frame_samples_are_grasps_of_the_same_object() -> None:
         np.testing.assert_allclose(back[:, sl], direct[:, sl] @ turn, atol=1e-5)
     np.testing.assert_allclose(back[:, LAYOUT.theta], direct[:, LAYOUT.theta], atol=1e-6)
     assert all(abs(np.linalg.det(t) - 1) < 1e-9 for t in FRAME_TURNS)  # proper rotations: a right hand stays right
+
+
+@pytest.mark.slow
+def test_train_prior_in_the_table_frame_and_sample_in_the_object_frame(tmp_path) -> None:
+    """frame=table: the checkpoint records its frame and yaw copies, and sample-prior's records of a
+    library object come back in its object frame (above its table, as the training records are)."""
+    pytest.importorskip("synmandex_envs.objects")
+    from synmandex_data.human_prior import commands
+    from synmandex_envs.objects.source import load_object
+
+    recs = _records("can_000", 16, 0.04)
+    can = load_object("can_000", None)
+    lift = commands.keypoint_heights(recs, can).min()  # put the training hands 2 cm above the can's table
+    for r in recs:
+        r.keypoints, r.wrist_pos = r.keypoints + [0, 0, 0.02 - lift], r.wrist_pos + [0, 0, 0.02 - lift]
+    corpus = save_records(tmp_path / "train.npz", recs)
+    bps = {"n_points": 64, "radius": 0.2, "seed": 0}
+    ckpt = tmp_path / "prior.pt"
+    commands.train_prior(OmegaConf.create({
+        "corpus": str(corpus), "checkpoint": str(ckpt), "device": "cpu", "bps": bps, "frame": "table", "yaw_augment": 2,
+        "model": {"hidden": 32, "n_blocks": 1, "cond_dim": 16, "timesteps": 20},
+        "train": {"steps": 30, "batch_size": 16, "log_every": 10},
+    }))
+    extra = torch.load(ckpt, weights_only=True)["extra"]
+    assert extra["frame"] == "table" and extra["yaw_augment"] == 2 and extra["n_records"] == 16
+    assert extra["object_ids"] == ["can_000"]
+    prior = commands.load_prior(ckpt, bps)
+    assert prior.frame == "table"
+    out = commands.sample_object(prior, can, commands.SampleConfig(n=6, ddim_steps=4, side="right", oversample=1,
+                                                                   frames=2), seed=0)
+    assert len(out) == 6 and all(s.object_id == "can_000" for s in out)
