@@ -14,7 +14,9 @@ side: null              # null = any; or left / right
 grasp_type: null
 hand_role: null
 oversample: 8           # draw oversample x n, keep the first n whose keypoints clear the table (the prior does not see it)
-frames: 4               # draws split over the object as is and turned half about z, x, y (samples turned back)
+frames: 4               # draws split over the object as is and turned half about z, x, y (samples turned back);
+                        #   a table-frame checkpoint (train-prior frame=table) turns the rested object about
+                        #   the table's up axis instead (0, 180, 90, 270 deg). The frame comes from the checkpoint
 table_clearance: 0.008  # m, lowest keypoint above the table at the object's rest pose
 seed: 0                 # per object SeedSequence([seed, *object_id bytes]) seeds labels and noise
 device: cpu

@@ -134,7 +134,7 @@ def test_turned_frame_samples_are_grasps_of_the_same_object() -> None:
 
 
 @pytest.mark.slow
-def test_train_prior_in_the_table_frame_and_sample_in_the_object_frame(tmp_path) -> None:
+def test_train_prior_in_the_table_frame_and_sample_in_the_object_frame(tmp_path, capsys) -> None:
     """frame=table: the checkpoint records its frame and yaw copies, and sample-prior's records of a
     library object come back in its object frame (above its table, as the training records are)."""
     pytest.importorskip("synmandex_envs.objects")
@@ -162,3 +162,10 @@ def test_train_prior_in_the_table_frame_and_sample_in_the_object_frame(tmp_path)
     out = commands.sample_object(prior, can, commands.SampleConfig(n=6, ddim_steps=4, side="right", oversample=1,
                                                                    frames=2), seed=0)
     assert len(out) == 6 and all(s.object_id == "can_000" for s in out)
+    capsys.readouterr()
+    commands.eval_prior(OmegaConf.create({  # the prior conditioned on the rested can, scored in its object frame
+        "checkpoint": str(ckpt), "corpus": str(corpus), "reference": str(corpus), "n": 6, "ddim_steps": 4,
+        "seed": 0, "device": "cpu", "bps": bps,
+    }))
+    scores = json.loads(capsys.readouterr().out)
+    assert scores["n_objects"]["value"] == 1.0 and scores["reference"]["wrist_w1_mm"] < 1e-6
