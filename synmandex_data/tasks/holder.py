@@ -4,7 +4,7 @@ Every two-hand protocol with a :attr:`~.protocols.Protocol.holder` (the handover
 stabilizer) ends with that ONE hand holding the object. A jointly refined keyframe was admitted on the
 force closure of both hands' contacts together, which says nothing about either hand alone (measured:
 the holder of most valid joint keyframes dropped the object at release, ``release_drop`` / ``contact_lost``).
-The check, done on the keyframe before any simulation:
+Four stages (1-2 on the keyframe before execution, 3-4 on the possession state after the grasp-and-lift):
 
 1. **static** -- the L1 Ferrari-Canny Q1 of the holder's OWN active pads, computed exactly as the refinement
    scores a one-hand grasp (:func:`synmandex_data.grasp.optimizer.candidate_metrics` with that hand's model
@@ -26,6 +26,11 @@ The check, done on the keyframe before any simulation:
 
 A paired keyframe's hands were each refined as one-hand grasps, so its holder's Q1 here is that one-hand
 grasp's own Q1; a jointly refined one gets its first per-hand verdict here.
+
+Default: stage 3 only (the others are recorded in ``record`` mode). Measured on 24 held-out objects (Table 7
+handover + in-grasp, docs/tasks_summary.md section 7): valid trials whose holder passed stage 3 succeeded 12 of
+19 times, those failing it 3 of 31; stage 1 (11 of 38 vs 4 of 12) and stage 2 (2 of 11 vs 4 of 16) did not
+separate them, stage 4 weakly (7 of 15 vs 8 of 36).
 """
 from __future__ import annotations
 
@@ -47,8 +52,8 @@ class HolderCheckError(ValueError):
 
 @dataclass
 class HolderCheckConfig:
-    """Config ``holder_check``. ``mode``: ``enforce`` rejects failing keyframes before execution,
-    ``record`` only writes the verdict into each trial row, ``off`` skips the check. ``static``: the
+    """Config ``holder_check``. ``mode``: ``enforce`` skips failing keyframes (stages 1-2 before, 3-4 after
+    the lift), ``record`` only writes the verdict into each trial row, ``off`` skips the check. ``static``: the
     keyframe's per-hand Q1 (check 1); ``simulate``: also the SAPIEN floating-hand check (2);
     ``stability``: :class:`~synmandex_data.grasp.stability.StabilityConfig` overrides (SI units);
     ``possession``: the holder's simulated contacts after the lift (3); ``possession_simulate``: the
