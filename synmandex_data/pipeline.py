@@ -202,8 +202,8 @@ class GenerateJob:
             seeds, n_ok = reachable_seeds(executor, drawn, int(self.n_seeds), self._pairing.branches, seed)
         finally:
             executor.close()
-        print(f"[generate] {asset.object_id}: {n_ok} of {len(seeds)} seeds reachable by their arm "
-              f"(from {len(drawn)} drawn)", flush=True)
+        print(f"[generate] {asset.object_id}: {n_ok} of {len(drawn)} drawn seeds reachable by their arm, "
+              f"{min(n_ok, len(seeds))} of the {len(seeds)} kept", flush=True)
         return seeds
 
     def _arm_paired_seeds(self, asset, seed: int):

@@ -49,8 +49,10 @@ pairing:                  # arm-aware seed and keyframe choice (synmandex_data/e
   seed_oversample: 8      # prior draws per kept pair and side (replaces retarget.seed_filter.oversample for these seeds;
                           # held-out 8 x 16: 4 -> 8 gives IK 35.3 -> 59.3 %, lift 16.7 -> 28.3 % of executed, 17 -> 32 episodes,
                           # seed stage 69 -> 179 s, admitted episodes per wall hour unchanged; run P4)
-  reach_seeds: false      # one-hand runs, human_prior / retarget_only seeds: seed_oversample x n_seeds drawn, the n_seeds
-                          # whose own arm has a collision-free closed-form branch at some yaw kept first (being measured)
+  reach_seeds: true       # one-hand runs, human_prior / retarget_only seeds: seed_oversample x n_seeds drawn, the n_seeds
+                          # whose own arm has a collision-free closed-form branch at some yaw kept first (held-out 8 x 32,
+                          # runs H2 -> H3: IK 56.4 -> 87.0 %, lift 26.7 -> 46.9 % of executed, 44 -> 83 episodes,
+                          # 309 -> 384 admitted episodes per wall hour at load ~5; random seeds do not pass through it)
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes

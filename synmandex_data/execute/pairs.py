@@ -68,7 +68,7 @@ class PairingConfig:
     sample) or ``arm_aware`` (``seed_oversample`` x ``n_seeds`` samples per side retargeted, paired by
     :func:`pair_seeds`)"""
     seed_oversample: int = 8
-    reach_seeds: bool = False
+    reach_seeds: bool = True
     """one-hand runs, prior seeds: ``seed_oversample`` x ``n_seeds`` retargeted and the ``n_seeds`` kept
     whose own arm reaches them first (:func:`reachable_seeds`); False: the seed filter's own choice"""
 
@@ -258,11 +258,11 @@ def reachable_seeds(executor, seeds: list, n: int, branches: int, seed: int) -> 
     """Up to ``n`` one-hand :class:`~synmandex_data.records.RobotSeed` s, BEFORE refinement: those with a
     collision-free closed-form branch of their own arm at some yaw of ``executor.cfg.yaws`` (step 1 of
     the module docstring, the other arm at home) first, each group in its given order (the seed
-    filter's: passing seeds first), topped up with unreachable ones. Returns (seeds, how many of them
-    are reachable); the i-th seed gets ``seed_index = i``."""
+    filter's: passing seeds first), topped up with unreachable ones. Returns (seeds, how many of the
+    given seeds are reachable); the i-th seed gets ``seed_index = i``."""
     ok = [side_branches(executor, RefinedGrasp(list(s.poses), None, None, s.provenance, {}), s.side, branches,
                         seed).reachable for s in seeds]
     order = sorted(range(len(seeds)), key=lambda i: not ok[i])[:n]
     out = [dataclasses.replace(seeds[i], provenance=dataclasses.replace(seeds[i].provenance, seed_index=k))
            for k, i in enumerate(order)]
-    return out, sum(ok[i] for i in order)
+    return out, int(sum(ok))

@@ -54,3 +54,42 @@ def test_an_unpaired_hand_is_an_executed_candidate_rejected_at_pairing():
     assert f["counts"]["executed"] == 1 and f["counts"]["ik"] == 0 and f["failures"]["arm_collision"] == 1
     rej = _rejected_row(row)
     assert rej["stage"] == "pairing" and rej["failure"] == "arm_collision"
+
+
+def _prior_job(tmp_path, **kw) -> GenerateJob:
+    ckpt = tmp_path / "prior.pt"
+    ckpt.write_bytes(b"")  # only its existence is checked here
+    return _job(source="human_prior", hands=["xhand_right"], n_seeds=3, prior={"checkpoint": str(ckpt)},
+                retarget={"seed_filter": {"oversample": 4}}, **kw)
+
+
+def test_one_hand_prior_seeds_are_oversampled_with_every_filtered_seed_kept(tmp_path, monkeypatch):
+    seen = {}
+
+    def fake_prior_seeds(self, asset, seed):
+        seen.update(n=self.n_seeds, hands=self.hands, reach=self._pairing.reach_seeds, seed=seed,
+                    oversample=self.retarget["seed_filter"]["oversample"])
+        return ["drawn"]
+
+    monkeypatch.setattr(GenerateJob, "_prior_seeds", fake_prior_seeds)
+    job = _prior_job(tmp_path, pairing={"seed_oversample": 5})
+    assert job._oversampled_seeds(None, "xhand_right", 7) == ["drawn"]
+    # 5 x 3 drawn, the seed filter keeps them all (its own oversampling replaced), no second reach choice
+    assert seen == {"n": 15, "hands": ["xhand_right"], "reach": False, "seed": 7, "oversample": 1}
+
+
+def test_one_hand_prior_seeds_go_through_the_reach_choice_by_default(tmp_path, monkeypatch):
+    import synmandex_data.execute.pairs as pairs
+
+    calls = []
+    monkeypatch.setattr(GenerateJob, "_oversampled_seeds", lambda self, asset, hand, seed: ["a", "b", "c", "d"])
+    monkeypatch.setattr(pairs, "reachable_seeds",
+                        lambda executor, seeds, n, branches, seed: calls.append((seeds, n, branches)) or (seeds[:n], 2))
+    monkeypatch.setattr("synmandex_data.execute.stage.ObjectExecutor.__init__", lambda self, *a, **k: None)
+    monkeypatch.setattr("synmandex_data.execute.stage.ObjectExecutor.close", lambda self: None)
+    job = _prior_job(tmp_path)
+    assert job._pairing.reach_seeds is True  # the default
+    from types import SimpleNamespace
+
+    assert job._prior_seeds(SimpleNamespace(object_id="obj"), 0) == ["a", "b", "c"]
+    assert calls == [(["a", "b", "c", "d"], 3, job._pairing.branches)]

@@ -202,7 +202,7 @@ def test_reachable_seeds_puts_seeds_the_own_arm_reaches_first_then_tops_up_in_or
         two, ok2 = reachable_seeds(executor, seeds, 2, 2, seed=0)
     finally:
         executor.close()
-    assert (ok1, ok2) == (1, 1)
+    assert (ok1, ok2) == (1, 1)  # of the two given seeds, one is reachable
     np.testing.assert_allclose(one[0].poses[0].position, seeds[1].poses[0].position)
     assert [s.provenance.seed_index for s in two] == [0, 1]
     np.testing.assert_allclose(two[1].poses[0].position, seeds[0].poses[0].position)
