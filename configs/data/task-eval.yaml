@@ -45,7 +45,8 @@ execute:
   # pre-shape half open (0.5 of the way from the grasp to the open hand): the fully open hand's straight fingers
   # swept the object on the inward move (measured before/after: banana_004 2.6 -> 0.25 cm, binoculars_009
   # 1.5 -> 0.07 cm object displacement in the pregrasp phase; apple_005 lifts unchanged, 14.7 / 14.5 cm).
-  # A trade-off on 4 objects (docs/tasks_summary.md): two-hand disturbances 5 -> 2 of 7, one-hand lift_failed 6 -> 9 of 16
+  # A trade-off on 4 objects (docs/tasks_summary.md): two-hand disturbances 5 -> 2 of 7, one-hand lift_failed 6 -> 9 of 16;
+  # on the one-hand picks of 24 held-out objects it loses (pick_zone 20 -> 16, pick_bin 16 -> 12 successes, section 7)
   phases: {pregrasp_offset: 0.06, pregrasp_open_fraction: 0.5, pregrasp_steps: 16, close_steps: 32,
            squeeze_steps: 12, squeeze_delta: 0.2, lift_steps: 32, lift_height: 0.15, hold_steps: 16,
            # the open hands' spheres >= 1 cm off the object along the planned approach: the collision model's
