@@ -102,7 +102,9 @@ class GenerateJob:
         rcfg = RefineConfig.from_dict({**self._refine_dict(), "hands": list(self.hands), "n_seeds": int(self.n_seeds)})
         models = cached_hand_models(tuple(rcfg.hands), self.device)
         t0 = time.perf_counter()
-        seeds = {"random": lambda: None, "taxonomy": lambda: self._taxonomy_seeds(asset, seed)}.get(
+        random_reach = self.source == "random" and not self.bimanual and self._pairing.reach_random
+        seeds = {"random": lambda: self._reachable_random_seeds(asset, models, rcfg, seed) if random_reach else None,
+                 "taxonomy": lambda: self._taxonomy_seeds(asset, seed)}.get(
             self.source, lambda: self._prior_seeds(asset, seed))()
         t_seed = time.perf_counter() - t0
         if seeds is not None and not seeds:
@@ -111,7 +113,8 @@ class GenerateJob:
         if self.source == "retarget_only":
             grasps = score_unrefined(asset, models, rcfg, self.device, seeds)
         else:
-            grasps = refine_object(asset, models, rcfg, self.device, seeds=seeds, rng_seed=seed).grasps
+            grasps = refine_object(asset, models, rcfg, self.device, seeds=seeds, rng_seed=seed,
+                                   prepare=False if self.source == "random" else None).grasps
         return grasps, {"seed_s": t_seed, "refine_s": time.perf_counter() - t0}
 
     def _refine_dict(self) -> dict:
@@ -190,13 +193,23 @@ class GenerateJob:
                       pairing={"reach_seeds": False}, retarget=retarget)
         return sub._prior_seeds(asset, seed)
 
-    def _reachable_seeds(self, asset, seed: int):
-        """pairing.reach_seeds (one hand): the oversampled seeds whose own arm reaches them first
-        (:func:`synmandex_data.execute.pairs.reachable_seeds`), ``n_seeds`` kept."""
+    def _reachable_random_seeds(self, asset, models, rcfg, seed: int):
+        """pairing.reach_random (one hand): ``seed_oversample`` x ``n_seeds`` random seeds
+        (``refine.init_random``, the refine RNG seed), those their own arm reaches first, ``n_seeds`` kept."""
+        from synmandex_data.grasp.init import random_seeds
+        from synmandex_data.grasp.refine import object_geometry
+
+        obj = object_geometry(asset, rcfg, self.device)
+        drawn = random_seeds(models, asset.mesh, obj, asset.object_id, int(self._pairing.seed_oversample) * int(self.n_seeds),
+                             seed, rcfg.init_random)
+        return self._reach_choice(asset, drawn, seed)
+
+    def _reach_choice(self, asset, drawn: list, seed: int) -> list:
+        """The ``n_seeds`` of ``drawn`` one-hand seeds their own arm reaches first
+        (:func:`synmandex_data.execute.pairs.reachable_seeds`)."""
         from synmandex_data.execute.pairs import reachable_seeds
         from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
 
-        drawn = self._oversampled_seeds(asset, self.hands[0], seed)
         executor = ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device)
         try:
             seeds, n_ok = reachable_seeds(executor, drawn, int(self.n_seeds), self._pairing.branches, seed)
@@ -205,6 +218,11 @@ class GenerateJob:
         print(f"[generate] {asset.object_id}: {n_ok} of {len(drawn)} drawn seeds reachable by their arm, "
               f"{min(n_ok, len(seeds))} of the {len(seeds)} kept", flush=True)
         return seeds
+
+    def _reachable_seeds(self, asset, seed: int):
+        """pairing.reach_seeds (one hand): the oversampled seeds whose own arm reaches them first
+        (:func:`synmandex_data.execute.pairs.reachable_seeds`), ``n_seeds`` kept."""
+        return self._reach_choice(asset, self._oversampled_seeds(asset, self.hands[0], seed), seed)
 
     def _arm_paired_seeds(self, asset, seed: int):
         """pairing.seeds=arm_aware: ``seed_oversample`` x ``n_seeds`` one-hand prior seeds per side (left

@@ -211,25 +211,28 @@ class RefineResult:
 
 
 def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device,
-                  seeds: list[RobotSeed] | None = None, rng_seed: int | None = None) -> RefineResult:
+                  seeds: list[RobotSeed] | None = None, rng_seed: int | None = None,
+                  prepare: bool | None = None) -> RefineResult:
     """Refine and evaluate seeds on one object (``asset``: an ObjectAsset, object frame).
 
     ``seeds``: RobotSeeds holding exactly the hands of ``models`` (e.g. :func:`load_seeds`), first
     prepared by ``cfg.init_seeds`` (:func:`.init.prepare_seeds`); None draws ``cfg.n_seeds`` random
     ones (``cfg.init`` must be ``random`` then), which are never prepared. ``rng_seed``:
     the per-object RNG seed (random seeds, contact resampling); None:
-    ``object_seed(cfg.seed, asset.object_id)``, what the refine command uses."""
+    ``object_seed(cfg.seed, asset.object_id)``, what the refine command uses. ``prepare``: whether
+    given seeds are prepared (None: yes, as retargeted human pre-grasps; False for given random seeds,
+    e.g. chosen from a larger random draw, so they start as random seeds always do)."""
     cfg = as_refine_config(cfg)
     object_id = asset.object_id
     obj = object_geometry(asset, cfg, device)
     rng_seed = object_seed(cfg.seed, object_id) if rng_seed is None else int(rng_seed)
-    given = seeds is not None
+    given = seeds is not None if prepare is None else bool(prepare)
     if seeds is None:
         if cfg.init != "random":
             raise RefineError(f"{object_id}: init={cfg.init!r} needs seeds (see load_seeds)")
         seeds = random_seeds(models, asset.mesh, obj, object_id, int(cfg.n_seeds), rng_seed, cfg.init_random)
     init = seeds_to_tensors(seeds, models)
-    if given:  # given seeds (retargeted human pre-grasps): opened and set at a stand-off (cfg.init_seeds)
+    if given:  # retargeted human pre-grasps: opened and set at a stand-off (cfg.init_seeds)
         init = prepare_seeds(init, models, obj, cfg.init_seeds)
     ocfg = replace(cfg.optimizer, seed=rng_seed)
     opt = GraspOptimizer(models, obj, cfg.weights, ocfg, cfg.options)

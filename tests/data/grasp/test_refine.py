@@ -144,3 +144,24 @@ def test_refine_a_mesh_folder_skips_what_cannot_be_imported(tmp_path):
     run = json.loads((out / "run_xhand_right_random.json").read_text())
     assert run["ran"] == ["007_red_can"] and "empty file" in run["skipped"]["empty"]
     assert np.load(out / "xhand_right_random" / "007_red_can.npz")["right_joints"].shape == (4, 12)
+
+
+def test_given_random_seeds_refined_unprepared_match_the_internal_random_draw():
+    """``refine_object(seeds=random_seeds(...), prepare=False)`` is the seeds=None path (what generate's
+    reach choice of random seeds relies on); prepared (``init_seeds`` on), the same seeds start elsewhere."""
+    from synmandex_data.grasp.init import random_seeds
+    from synmandex_data.grasp.refine import cached_hand_models, object_geometry, refine_object
+    from synmandex_data.runner import ObjectSelection
+
+    asset = ObjectSelection.from_config({"object_ids": ["ball_000"]}).resolve()[0][0].load()
+    cfg = RefineConfig.from_dict({"n_seeds": 3, "optimizer": {"steps": 4}, "sdf": {"resolution": 20},
+                                  "object_points": 64, "init_seeds": {"enabled": True, "open": 1.0}})
+    models = cached_hand_models(tuple(cfg.hands), "cpu")
+    seeds = random_seeds(models, asset.mesh, object_geometry(asset, cfg, "cpu"), asset.object_id, 3, 5, cfg.init_random)
+
+    def roots(**kw):
+        return np.stack([g.poses[0].position for g in refine_object(asset, models, cfg, "cpu", rng_seed=5, **kw).grasps])
+
+    internal = roots()
+    np.testing.assert_allclose(roots(seeds=seeds, prepare=False), internal, atol=1e-9)
+    assert np.abs(roots(seeds=seeds) - internal).max() > 1e-4
