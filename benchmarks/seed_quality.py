@@ -3,6 +3,7 @@
     python benchmarks/seed_quality.py [--n-objects 8] [--n-seeds 48] [--sources random,taxonomy,prior]
         [--checkpoint /work/runs/prior/prior.pt] [--hand xhand_right] [--out seed_quality.json]
         [--refine KEY=VALUE ...] [--retarget KEY=VALUE ...] [--taxonomy JSON] [--sample JSON]
+        [--raw-samples 64]   (with --sources '': only the share of raw prior samples under the table)
 
 Objects: the held-out split, ``--n-objects`` spread evenly over it (``ObjectSelection``, as
 ``refine n_objects=8``). Per object and source, ``--n-seeds`` seeds:
@@ -229,6 +230,21 @@ def evaluate_object(asset, variants: list[str], models, rcfg, retarget_cfg, n: i
     return rows
 
 
+def raw_below_table(prior, assets: list, n: int, side: str = "right") -> str:
+    """One line: the share (%) of ``n`` raw prior samples per object (no table filter, one frame:
+    ``oversample=1 frames=1``) with a keypoint below the table / within 8 mm of it at the rest pose,
+    and per object the share below."""
+    from synmandex_data.human_prior.commands import SampleConfig, keypoint_heights, sample_object
+    from synmandex_data.runner import object_seed
+
+    low = {a.object_id: keypoint_heights(sample_object(prior, a, SampleConfig(n=n, oversample=1, frames=1, side=side),
+                                                       object_seed(0, a.object_id)), a) for a in assets}
+    every = np.concatenate(list(low.values()))
+    return (f"raw samples ({prior.frame} frame, {n}/object): under the table {100 * np.mean(every < 0):.1f} %, "
+            f"< 8 mm {100 * np.mean(every < 0.008):.1f} % | "
+            + " ".join(f"{k}:{100 * np.mean(v < 0):.0f}" for k, v in low.items()))
+
+
 # ----------------------------------------------------------------------------------------- tables
 def table2(rows: list[dict]) -> list[str]:
     """The Table-2 rows: per source, unrefined and refined (FC %, contact %, pen. mm, G1)."""
@@ -318,6 +334,8 @@ def main() -> None:
     ap.add_argument("--taxonomy", default="{}", help="corpus synth overrides as JSON")
     ap.add_argument("--sample", default="{}", help="SampleConfig overrides as JSON, e.g. '{\"frames\": 1, \"oversample\": 1}'")
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--raw-samples", type=int, default=0,
+                    help="> 0: first print the share of that many raw prior samples per object under the table")
     ap.add_argument("--out", type=Path, default=None, help="per-seed rows (json)")
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
@@ -331,10 +349,15 @@ def main() -> None:
     models = cached_hand_models(rcfg.hands, "cpu")
     sources = [s for s in args.sources.split(",") if s]
     prior = None
-    if any(s.startswith("prior") for s in sources):
+    if any(s.startswith("prior") for s in sources) or args.raw_samples > 0:
         from synmandex_data.human_prior.commands import load_prior
 
         prior = load_prior(args.checkpoint)
+    if args.raw_samples > 0:
+        print(raw_below_table(prior, [r.load() for r in refs], args.raw_samples, args.hand.split(",")[-1].split("_")[-1]),
+              flush=True)
+        if not sources:
+            return
     rows, t0 = [], time.perf_counter()
     for ref in refs:
         asset = ref.load()
