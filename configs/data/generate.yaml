@@ -52,9 +52,10 @@ pairing:                  # arm-aware seed and keyframe choice (synmandex_data/e
   reach_seeds: true       # one-hand runs, human_prior / retarget_only seeds: seed_oversample x n_seeds drawn, the n_seeds
                           # whose own arm has a collision-free closed-form branch at some yaw kept first (held-out 8 x 32,
                           # runs H2 -> H3: IK 56.4 -> 87.0 %, lift 26.7 -> 46.9 % of executed, 44 -> 83 episodes,
-                          # 309 -> 384 admitted episodes per wall hour at load ~5; random seeds do not pass through it)
-  reach_random: false     # one-hand runs, random seeds: the same reach choice (seed_oversample x n_seeds random draws), refined
-                          # unprepared; off = the paper's Optimization-only baseline (n_seeds drawn and refined)
+                          # 309 -> 384 admitted episodes per wall hour at load ~5; random seeds: reach_random)
+  reach_random: true      # one-hand runs, random seeds: the same reach choice (seed_oversample x n_seeds random draws), refined
+                          # unprepared (held-out 8 x 32, G3 -> G4: IK 51.3 -> 80.5 %, lift 29.7 -> 53.0 % of executed,
+                          # 47 -> 87 episodes, 319 -> 433 s); false = the paper's Optimization-only seeds (n_seeds drawn, refined)
 out_dir: outputs/generate
 repo_id: synmandex/generated
 strips: 3                 # PNG frame strips of the first admitted episodes

@@ -71,7 +71,7 @@ class PairingConfig:
     reach_seeds: bool = True
     """one-hand runs, prior seeds: ``seed_oversample`` x ``n_seeds`` retargeted and the ``n_seeds`` kept
     whose own arm reaches them first (:func:`reachable_seeds`); False: the seed filter's own choice"""
-    reach_random: bool = False
+    reach_random: bool = True
     """one-hand runs, random seeds: ``seed_oversample`` x ``n_seeds`` drawn (``refine.init_random``), the
     ``n_seeds`` their arm reaches kept first, refined unprepared as random seeds are (False: the paper's
     Optimization-only baseline, ``n_seeds`` drawn and refined)"""
