@@ -14,6 +14,8 @@ loc_margin: 0.1           # state + loc_in_box: location softly bounded to the j
 state_in_queries: false   # also add the state feature to every action query (overfit 150 steps: 0.29 vs 0.35 rad)
 # Measured (docs/policy_summary.md): absolute loc, no state: 0 % closed loop; state loc + state token, 4 epochs on
 # 33 demos (544 steps, batch 32, lr 1e-3, 34 min on 2 CPU cores): 38.5 % seen (26 episodes), 25 % held-out (8).
+# Session 2 (state_in_queries=true, cosine lr, 82 human-prior demos): 1200 steps 45 % seen (20), 25 % held-out (28);
+# Table 5 human_prior vs random not separated (11/56 each over 600 + 1200 steps); overfit 32 frames: 0.066 rad.
 d_model: 128
 levels:                   # set-abstraction levels: FPS centres, ball radius (m), neighbours, shared MLP
   - {npoint: 256, radius: 0.06, nsample: 16, mlp: [32, 32, 64]}
