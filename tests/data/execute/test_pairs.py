@@ -34,6 +34,27 @@ def test_config_is_validated_and_reach_points_are_the_shoulders():
     np.testing.assert_allclose(pts["left"], [-0.7, 0.3, 0.1625], atol=1e-3)
 
 
+def _home_roots():
+    """The bimanual robot's home pose (36,) and the world poses (4, 4) of its two hand roots there."""
+    import torch
+
+    from synmandex_data.execute.ik import _robot
+    from synmandex_envs.robots.bimanual import arm_home_pose
+
+    robot = _robot("cpu", torch.float64, True)
+    q_home = arm_home_pose().astype(np.float64)
+    poses = robot.kin.link_poses(robot.t(q_home)[None])[0].numpy()
+    return q_home, {s: poses[int(i)] for s, i in zip(("left", "right"), robot.root_idx.tolist())}
+
+
+def _ball():
+    """The manifest's ball_006 (its ObjectRef and asset)."""
+    from synmandex_data.runner import ObjectSelection
+
+    ref = ObjectSelection.from_config({"object_ids": ["ball_006"]}).resolve()[0][0]
+    return ref, ref.load()
+
+
 def _grasp(side: str, world_from_root: np.ndarray, joints: np.ndarray, world_from_object: np.ndarray, q1: float,
            index: int):
     from synmandex_data.execute.keyframes import matrix_to_pq
@@ -54,24 +75,16 @@ def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_co
     at every yaw and is never paired."""
     import torch
 
-    from synmandex_data.execute.ik import _robot
     from synmandex_data.execute.keyframes import object_world_pose
     from synmandex_data.execute.pairs import compatible, pair_and_solve, side_branches
     from synmandex_data.execute.phases import hand_slices
     from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
     from synmandex_data.records import FailureReason
-    from synmandex_data.runner import ObjectSelection
     from synmandex_data.tasks.pairing import hand_clearance
 
     torch.set_num_threads(1)
-    robot = _robot("cpu", torch.float64, True)
-    from synmandex_envs.robots.bimanual import arm_home_pose
-
-    q_home = arm_home_pose().astype(np.float64)
-    poses = robot.kin.link_poses(robot.t(q_home)[None])[0].numpy()
-    roots = {s: poses[int(i)] for s, i in zip(("left", "right"), robot.root_idx.tolist())}
-    ref = ObjectSelection.from_config({"object_ids": ["ball_006"]}).resolve()[0][0]
-    asset = ref.load()
+    q_home, roots = _home_roots()
+    ref, asset = _ball()
     mid = 0.5 * (roots["left"][:2, 3] + roots["right"][:2, 3])
     cfg = ExecuteConfig.from_dict({"object_xy": mid.tolist(), "yaws": [0.0, 1.5708, 3.1416], "ik_yaws": 2,
                                    "record": False, "ik": {"num_seeds": 32}})
@@ -113,23 +126,14 @@ def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_co
 def test_pair_seeds_pairs_compatible_one_hand_seeds_first_and_tops_up_by_index():
     """Seeds from the home hand roots (object between them): the crossed left seed is never paired by
     reach; with room for two pairs the unused seeds top up in index order."""
-    import torch
-
-    from synmandex_data.execute.ik import _robot
     from synmandex_data.execute.keyframes import matrix_to_pq, object_world_pose
     from synmandex_data.execute.pairs import pair_seeds
     from synmandex_data.execute.phases import hand_slices
     from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
     from synmandex_data.records import HandPose, Provenance, RobotSeed
-    from synmandex_data.runner import ObjectSelection
-    from synmandex_envs.robots.bimanual import arm_home_pose
 
-    robot = _robot("cpu", torch.float64, True)
-    q_home = arm_home_pose().astype(np.float64)
-    poses = robot.kin.link_poses(robot.t(q_home)[None])[0].numpy()
-    roots = {s: poses[int(i)] for s, i in zip(("left", "right"), robot.root_idx.tolist())}
-    ref = ObjectSelection.from_config({"object_ids": ["ball_006"]}).resolve()[0][0]
-    asset = ref.load()
+    q_home, roots = _home_roots()
+    _, asset = _ball()
     mid = 0.5 * (roots["left"][:2, 3] + roots["right"][:2, 3])
     cfg = ExecuteConfig.from_dict({"object_xy": mid.tolist(), "yaws": [0.0, 3.1416], "record": False})
     w_obj = object_world_pose(asset.rest_pose.position, asset.rest_pose.quaternion, cfg.object_xy, 0.0)
@@ -168,22 +172,15 @@ def test_reachable_seeds_puts_seeds_the_own_arm_reaches_first_then_tops_up_in_or
     """One-hand right seeds: one 60 cm past the right arm's reach, one at the home hand root. The
     reachable one comes first whatever the given order; with room for both the unreachable one tops
     up; the seed indices are the new order."""
-    import torch
-
-    from synmandex_data.execute.ik import _robot
     from synmandex_data.execute.keyframes import matrix_to_pq, object_world_pose
     from synmandex_data.execute.pairs import reachable_seeds
     from synmandex_data.execute.phases import hand_slices
     from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
     from synmandex_data.records import HandPose, Provenance, RobotSeed
-    from synmandex_data.runner import ObjectSelection
-    from synmandex_envs.robots.bimanual import arm_home_pose
 
-    robot = _robot("cpu", torch.float64, True)
-    q_home = arm_home_pose().astype(np.float64)
-    poses = robot.kin.link_poses(robot.t(q_home)[None])[0].numpy()
-    root = poses[int(robot.root_idx.tolist()[1])]  # the right hand's root at home
-    asset = ObjectSelection.from_config({"object_ids": ["ball_006"]}).resolve()[0][0].load()
+    q_home, roots = _home_roots()
+    root = roots["right"]
+    _, asset = _ball()
     cfg = ExecuteConfig.from_dict({"object_xy": [root[0, 3], root[1, 3] + 0.15], "yaws": [0.0, 3.1416],
                                    "record": False})
     w_obj = object_world_pose(asset.rest_pose.position, asset.rest_pose.quaternion, cfg.object_xy, 0.0)
