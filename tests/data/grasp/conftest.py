@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import torch
 import trimesh
 
 SPHERE_RADIUS = 0.04  # m, the sphere object of the refinement tests
@@ -22,16 +21,6 @@ def sphere_on_table():
     rest = np.eye(4)
     rest[2, 3] = SPHERE_RADIUS  # lowest point at table height 0
     return mesh, sdf, rest
-
-
-@pytest.fixture(autouse=True)
-def _one_torch_thread():
-    # On a small shared CPU, torch's intra-op thread pool spin-waits and runs these small batched
-    # kernels 5-15x slower than one thread does; restore the caller's setting afterwards.
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
 
 
 @pytest.fixture

@@ -15,14 +15,6 @@ from synmandex_envs.robots.spec import load_builtin
 R = 0.04  # m, sphere radius
 
 
-@pytest.fixture(autouse=True)
-def _one_thread():
-    before = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(before)
-
-
 @pytest.fixture(scope="module")
 def sphere():
     """(mesh, grid SDF, rest pose): a sphere of radius R resting on the table (lowest point at z=0)."""
