@@ -102,8 +102,7 @@ class GenerateJob:
         rcfg = RefineConfig.from_dict({**self._refine_dict(), "hands": list(self.hands), "n_seeds": int(self.n_seeds)})
         models = cached_hand_models(tuple(rcfg.hands), self.device)
         t0 = time.perf_counter()
-        random_reach = self.source == "random" and not self.bimanual and self._pairing.reach_random
-        seeds = {"random": lambda: self._reachable_random_seeds(asset, models, rcfg, seed) if random_reach else None,
+        seeds = {"random": lambda: self._random_seeds(asset, models, rcfg, seed),
                  "taxonomy": lambda: self._taxonomy_seeds(asset, seed)}.get(
             self.source, lambda: self._prior_seeds(asset, seed))()
         t_seed = time.perf_counter() - t0
@@ -181,7 +180,6 @@ class GenerateJob:
             records = paired_samples(prior, asset, base, seed)
         return self._retarget(records, seed, self.source, asset)
 
-
     def _oversampled_seeds(self, asset, hand: str, seed: int) -> list:
         """``pairing.seed_oversample`` x ``n_seeds`` one-hand prior seeds of ``hand``, retargeted and
         seed-filtered with every drawn seed kept (passing ones first): the arm-aware choice that
@@ -193,9 +191,12 @@ class GenerateJob:
                       pairing={"reach_seeds": False}, retarget=retarget)
         return sub._prior_seeds(asset, seed)
 
-    def _reachable_random_seeds(self, asset, models, rcfg, seed: int):
-        """pairing.reach_random (one hand): ``seed_oversample`` x ``n_seeds`` random seeds
-        (``refine.init_random``, the refine RNG seed), those their own arm reaches first, ``n_seeds`` kept."""
+    def _random_seeds(self, asset, models, rcfg, seed: int):
+        """None (refinement draws ``n_seeds`` random seeds itself), or with pairing.reach_random (one
+        hand): ``seed_oversample`` x ``n_seeds`` random seeds (``refine.init_random``, the refine RNG
+        seed), those their own arm reaches first, ``n_seeds`` kept."""
+        if self.bimanual or not self._pairing.reach_random:
+            return None
         from synmandex_data.grasp.init import random_seeds
         from synmandex_data.grasp.refine import object_geometry
 
@@ -210,11 +211,8 @@ class GenerateJob:
         from synmandex_data.execute.pairs import reachable_seeds
         from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
 
-        executor = ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device)
-        try:
+        with ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device) as executor:
             seeds, n_ok = reachable_seeds(executor, drawn, int(self.n_seeds), self._pairing.branches, seed)
-        finally:
-            executor.close()
         print(f"[generate] {asset.object_id}: {n_ok} of {len(drawn)} drawn seeds reachable by their arm, "
               f"{min(n_ok, len(seeds))} of the {len(seeds)} kept", flush=True)
         return seeds
@@ -234,11 +232,8 @@ class GenerateJob:
 
         per_side = [self._oversampled_seeds(asset, next(h for h in self.hands if h.split("_")[-1] == side), seed + k)
                     for k, side in enumerate(("left", "right"))]
-        executor = ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device)
-        try:
+        with ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device) as executor:
             seeds, n_fit = pair_seeds(executor, per_side[0], per_side[1], int(self.n_seeds), self._pairing, seed)
-        finally:
-            executor.close()
         print(f"[generate] {asset.object_id}: {n_fit} of {len(seeds)} seed pairs arm-compatible "
               f"(from {len(per_side[0])} left / {len(per_side[1])} right seeds)", flush=True)
         return seeds
@@ -274,8 +269,7 @@ def execute_paired(asset, left: list[RefinedGrasp], right: list[RefinedGrasp], c
     per_hand: dict[tuple[str, int], tuple] = {}
     episodes = []
     if chosen["left"] or chosen["right"]:
-        executor = ObjectExecutor(asset, cfg, object_dir=object_dir, device=device)
-        try:
+        with ObjectExecutor(asset, cfg, object_dir=object_dir, device=device) as executor:
             t0 = time.perf_counter()
             pairs, unpaired = pair_and_solve(executor, [left[i] for i in chosen["left"]],
                                              [right[i] for i in chosen["right"]], pcfg, seed)
@@ -288,8 +282,6 @@ def execute_paired(asset, left: list[RefinedGrasp], right: list[RefinedGrasp], c
                 if ex.rollout is not None and ex.rollout.admitted and cfg.record:
                     episodes.append(_episode(asset, p.grasp, ex, source))
             timings["execute_s"] = time.perf_counter() - t0
-        finally:
-            executor.close()
         for (side, k), (why, res) in unpaired.items():
             i = chosen[side][k]
             if res is None:
@@ -385,8 +377,7 @@ def execute_object(asset, grasps: list[RefinedGrasp], cfg, *, object_dir, seed: 
     executed = {}
     timings = {"ik_s": 0.0, "execute_s": 0.0}
     if chosen:
-        executor = ObjectExecutor(asset, cfg, object_dir=object_dir, device=device)
-        try:
+        with ObjectExecutor(asset, cfg, object_dir=object_dir, device=device) as executor:
             t0 = time.perf_counter()
             solved = executor.solve_keyframes([grasps[i] for i in chosen], seed)
             timings["ik_s"] = time.perf_counter() - t0
@@ -394,8 +385,6 @@ def execute_object(asset, grasps: list[RefinedGrasp], cfg, *, object_dir, seed: 
             for i, (kf, sol) in zip(chosen, solved):
                 executed[i] = executor.execute(grasps[i], kf, sol, seed)
             timings["execute_s"] = time.perf_counter() - t0
-        finally:
-            executor.close()
     rows = [_row(g, executed.get(i)) for i, g in enumerate(grasps)]
     episodes = [_episode(asset, grasps[i], executed[i], source) for i in sorted(executed)
                 if executed[i].rollout is not None and executed[i].rollout.admitted and cfg.record]

@@ -231,30 +231,32 @@ def pair_and_solve(executor, left: list[RefinedGrasp], right: list[RefinedGrasp]
     return done, unpaired
 
 
+def _seed_grasp(seed_record) -> RefinedGrasp:
+    """A RobotSeed's poses as an unscored RefinedGrasp, for the keyframe / branch checks of a seed."""
+    return RefinedGrasp(list(seed_record.poses), None, None, seed_record.provenance, {})
+
+
 def pair_seeds(executor, left: list, right: list, n: int, cfg: PairingConfig, seed: int) -> tuple[list, int]:
     """Up to ``n`` two-hand :class:`~synmandex_data.records.RobotSeed` s from one-hand seeds of each side
     (e.g. retargeted human-prior samples), BEFORE refinement: the pre-pairing of the module docstring
     (steps 1-3) on the seed poses, cheapest pair first (its best yaw's farthest joint from home),
     each seed at most once; topped up with the unused seeds in index order when fewer pairs fit.
     Returns (seeds, how many were arm-compatible). The i-th seed gets ``seed_index = i``."""
-    from synmandex_data.records import Provenance, RobotSeed
+    from synmandex_data.records import RobotSeed
 
-    as_grasp = lambda s: RefinedGrasp(list(s.poses), None, None, s.provenance, {})  # noqa: E731
-    bl = [side_branches(executor, as_grasp(s), "left", cfg.branches, seed) for s in left]
-    br = [side_branches(executor, as_grasp(s), "right", cfg.branches, seed) for s in right]
+    bl = [side_branches(executor, _seed_grasp(s), "left", cfg.branches, seed) for s in left]
+    br = [side_branches(executor, _seed_grasp(s), "right", cfg.branches, seed) for s in right]
     chosen: list[tuple[int, int]] = []
     if left and right:
-        cost = compatible(executor, bl, br, as_grasp(left[0]), seed, cfg.hand_margin)
+        cost = compatible(executor, bl, br, _seed_grasp(left[0]), seed, cfg.hand_margin)
         best = cost.min(0)
         chosen = [(i, j) for i, j, _ in match(cost, -best, set(), set(), set())][:n]
     n_fit = len(chosen)
     rest_l = [i for i in range(len(left)) if i not in {a for a, _ in chosen}]
     rest_r = [j for j in range(len(right)) if j not in {b for _, b in chosen}]
     chosen += list(zip(rest_l, rest_r))[: max(0, n - n_fit)]
-    out = []
-    for k, (i, j) in enumerate(chosen):
-        pv = right[j].provenance
-        out.append(RobotSeed([left[i].poses[0], right[j].poses[0]], Provenance(pv.object_id, pv.source, k, pv.rng_seed)))
+    out = [RobotSeed([left[i].poses[0], right[j].poses[0]], dataclasses.replace(right[j].provenance, seed_index=k))
+           for k, (i, j) in enumerate(chosen)]
     return out, n_fit
 
 
@@ -264,8 +266,7 @@ def reachable_seeds(executor, seeds: list, n: int, branches: int, seed: int) -> 
     the module docstring, the other arm at home) first, each group in its given order (the seed
     filter's: passing seeds first), topped up with unreachable ones. Returns (seeds, how many of the
     given seeds are reachable); the i-th seed gets ``seed_index = i``."""
-    ok = [side_branches(executor, RefinedGrasp(list(s.poses), None, None, s.provenance, {}), s.side, branches,
-                        seed).reachable for s in seeds]
+    ok = [side_branches(executor, _seed_grasp(s), s.side, branches, seed).reachable for s in seeds]
     order = sorted(range(len(seeds)), key=lambda i: not ok[i])[:n]
     out = [dataclasses.replace(seeds[i], provenance=dataclasses.replace(seeds[i].provenance, seed_index=k))
            for k, i in enumerate(order)]

@@ -169,6 +169,12 @@ class ObjectExecutor:
             self._runner.close()
             self._runner = None
 
+    def __enter__(self) -> "ObjectExecutor":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
     # ------------------------------------------------------------------ IK over grasps x yaws
     def solve_keyframes(self, grasps: list[RefinedGrasp], seed: int,
                         orders: list[list[float]] | None = None) -> list[tuple[Keyframe, Any]]:

@@ -95,8 +95,7 @@ def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_co
     left = [_grasp("left", crossed, joints["left"], w_obj, 0.9, 0),
             _grasp("left", roots["left"], joints["left"], w_obj, 0.1, 1)]
     right = [_grasp("right", roots["right"], joints["right"], w_obj, 0.2, 0)]
-    executor = ObjectExecutor(asset, cfg, object_dir=ref.object_dir)
-    try:
+    with ObjectExecutor(asset, cfg, object_dir=ref.object_dir) as executor:
         bl = [side_branches(executor, g, "left", 2, 0) for g in left]
         br = [side_branches(executor, g, "right", 2, 0) for g in right]
         assert bl[0].ok[0].any() and bl[1].ok[0].any() and br[0].ok[0].any()  # each alone is reachable at yaw 0
@@ -106,8 +105,6 @@ def test_pairs_put_each_hand_on_its_own_arm_side_with_a_collision_free_merged_co
         assert np.isfinite(cost[0, 1, 0]) and cost[0, 1, 0] < 1e-3
         assert not np.isfinite(cost[:, 0, 0]).any() and not np.isfinite(cost[2, 1, 0])
         pairs, unpaired = pair_and_solve(executor, left, right, PairingConfig(mode="arm_aware"), seed=0)
-    finally:
-        executor.close()
     assert [(p.left, p.right) for p in pairs] == [(1, 0)]
     p = pairs[0]
     assert p.sol.failure is None and p.keyframe.object_yaw == 0.0
@@ -149,13 +146,10 @@ def test_pair_seeds_pairs_compatible_one_hand_seeds_first_and_tops_up_by_index()
     far_right[1, 3] -= 0.6  # out of both arms' reach
     left = [seed("left", crossed, 0), seed("left", roots["left"], 1)]
     right = [seed("right", far_right, 0), seed("right", roots["right"], 1)]
-    executor = ObjectExecutor(asset, cfg)  # no env is built: pairing needs none
-    try:
+    with ObjectExecutor(asset, cfg) as executor:  # no env is built: pairing needs none
         one, fit1 = pair_seeds(executor, left, right, 1, PairingConfig(), seed=0)
         two, fit2 = pair_seeds(executor, left, right, 2, PairingConfig(), seed=0)
-    finally:
-        executor.close()
-    assert executor._runner is None
+        assert executor._runner is None  # before close(), which resets it
     assert fit1 == fit2 == 1
     assert len(one) == 1 and [p.side for p in one[0].poses] == ["left", "right"]
     np.testing.assert_allclose(one[0].poses[0].position, left[1].poses[0].position)
@@ -193,14 +187,11 @@ def test_reachable_seeds_puts_seeds_the_own_arm_reaches_first_then_tops_up_in_or
     far = root.copy()
     far[1, 3] -= 0.6
     seeds = [seed(far, 0), seed(root, 1)]
-    executor = ObjectExecutor(asset, cfg)
-    try:
+    with ObjectExecutor(asset, cfg) as executor:
         one, ok1 = reachable_seeds(executor, seeds, 1, 2, seed=0)
         two, ok2 = reachable_seeds(executor, seeds, 2, 2, seed=0)
-    finally:
-        executor.close()
+        assert executor._runner is None  # the choice needs no SAPIEN env (checked before close() resets it)
     assert (ok1, ok2) == (1, 1)  # of the two given seeds, one is reachable
     np.testing.assert_allclose(one[0].poses[0].position, seeds[1].poses[0].position)
     assert [s.provenance.seed_index for s in two] == [0, 1]
     np.testing.assert_allclose(two[1].poses[0].position, seeds[0].poses[0].position)
-    assert executor._runner is None  # the choice needs no SAPIEN env
