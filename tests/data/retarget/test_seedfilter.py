@@ -4,7 +4,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-import trimesh
 
 from synmandex_data.grasp.energies import HandModel, ObjectGeometry
 from synmandex_data.grasp.init import RandomInitConfig, random_wrist_poses, tensors_to_seeds
@@ -12,29 +11,18 @@ from synmandex_data.retarget.seedfilter import (SeedFilterConfig, SeedFilterErro
                                                 hand_violations, repair_hands)
 from synmandex_envs.robots.spec import load_builtin
 
-R = 0.04  # m, sphere radius
+R = 0.04  # = SPHERE_RADIUS of the sphere_on_table fixture (tests/data/conftest.py)
 
 
 @pytest.fixture(scope="module")
-def sphere():
-    """(mesh, grid SDF, rest pose): a sphere of radius R resting on the table (lowest point at z=0)."""
-    from synmandex_data.grasp.sdf import ObjectSDF
-
-    mesh = trimesh.creation.icosphere(subdivisions=3, radius=R)
-    rest = np.eye(4)
-    rest[2, 3] = R
-    return mesh, ObjectSDF.from_mesh(mesh, resolution=24, tolerance=1.0, cache=False), rest
-
-
-@pytest.fixture(scope="module")
-def floating(sphere):
-    mesh, sdf, _ = sphere
+def floating(sphere_on_table):
+    mesh, sdf, _ = sphere_on_table
     return mesh, ObjectGeometry.from_mesh(mesh, sdf, None, n_points=64)
 
 
 @pytest.fixture(scope="module")
-def on_table(sphere):
-    mesh, sdf, rest = sphere
+def on_table(sphere_on_table):
+    mesh, sdf, rest = sphere_on_table
     return mesh, ObjectGeometry.from_mesh(mesh, sdf, rest, n_points=64)
 
 
