@@ -72,6 +72,23 @@ def test_max_steps_and_lerobot_loader(toy_dataset, tmp_path, tiny_policy):
     assert result.steps == 3 and result.epochs_done == 1
 
 
+def test_train_seed_sets_init_order_and_points(toy_dataset, tmp_path, tiny_policy):
+    """``train.seed`` alone decides the run: equal seeds give the same step losses (within float noise,
+    whatever the global RNG held before), different seeds a different init / batch order / point subset."""
+    def step_losses(name: str, seed: int) -> list[float]:
+        torch.manual_seed(1000 + len(name))  # global RNG state before the run must not matter
+        result = train(make_config("pointnet", **tiny_policy),
+                       run_cfg(toy_dataset, tmp_path / name, epochs=1, max_steps=3, seed=seed))
+        return read_checkpoint(result.checkpoint)["trainer"]["step_losses"]
+
+    a, a_again, b = step_losses("a", 3), step_losses("a_again", 3), step_losses("b", 4)
+    assert len(a) == len(a_again) == len(b) == 3
+    tol = [1e-4 * max(abs(x), 1.0) for x in a]
+    assert all(abs(x - y) <= t for x, y, t in zip(a, a_again, tol)), (a, a_again)
+    assert abs(a[0] - b[0]) > 100 * tol[0], (a, b)  # first batch already differs
+    assert all(abs(x - y) > t for x, y, t in zip(a, b, tol)), (a, b)
+
+
 def test_lr_factor_warmup_cosine_and_constant():
     assert [lr_factor(s, 10, "constant") for s in (0, 5, 9)] == [1.0, 1.0, 1.0]
     assert lr_factor(0, 10, "constant", warmup=4) == pytest.approx(0.25)
