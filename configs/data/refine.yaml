@@ -45,9 +45,13 @@ energy:
 # proposals: contact sets tried per seed at each resampling (the best of them and the current set
 # is kept). On 40 train objects x 60 seeds: FC 55.5 % (1) -> 58.3 % (4) / 58.9 % (8) / 58.0 % (16),
 # contact 97.0 -> 97.8 %; 4 costs ~3 % of the throughput (within run-to-run noise).
+# contact_init: the first contact set, random or nearest (the pads the seed brings nearest the surface);
+# keep_regions: proposals only swap pads within the chosen regions; seeded: overrides of these keys for
+# given (retargeted human) seeds, never applied to random seeds (grasp/optimizer.py OptimizerConfig).
 optimizer: {steps: 300, lr_pos: 0.002, lr_rot: 0.01, lr_joint: 0.03, lr_final_frac: 0.05, collision_start: 0.1,
             ramp_frac: 0.3, n_contacts: 5, resample_every: 10, resample_until: 0.6, patience: 25, tol: 0.001,
-            close_frac: 0.3, close_weight: 100.0, seed: 0, proposals: 4}
+            close_frac: 0.3, close_weight: 100.0, seed: 0, proposals: 4, contact_init: random, keep_regions: false,
+            seeded: {contact_init: random, keep_regions: false}}
 metrics: {mu: 0.5, n_edges: 8, contact_threshold: 0.005, min_regions: 3, exact_band: 0.003, workers: 1}
 admission: {max_penetration: 0.002, max_table: 0.001, max_self: 0.001}
 stability: {enabled: false, top_k: 3, slip_threshold: 0.02, squeeze: 0.15, accel: 9.81, steps: 120, timestep: 0.004167}

@@ -6,7 +6,11 @@ the collision weights ramp from ``collision_start`` to 1 over the first ``ramp_f
 (the hand first reaches for the surface, then clears it); joints are projected into their limits
 after every step; the chosen contact pads are resampled greedily (DexGraspNet-style contact
 switching: a proposal is kept when it lowers the contact + force-closure energy) every
-``resample_every`` steps during the first ``resample_until`` of the run. Each seed keeps its
+``resample_every`` steps during the first ``resample_until`` of the run. The first contact set is
+random (``contact_init: random``) or the pads the seed already brings nearest to the surface
+(``nearest``, :func:`nearest_contacts`); ``keep_regions`` limits the proposals to other pads of
+the same regions. ``seeded`` holds overrides of these keys for given (e.g. retargeted human)
+seeds (:meth:`OptimizerConfig.for_seeds`). Each seed keeps its
 lowest-energy configuration. Early stop when the mean energy improved by less than ``tol``
 (relative) over ``patience`` steps. Deterministic for ``seed`` (torch generator on the CPU).
 """
@@ -14,7 +18,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import torch
@@ -22,17 +26,26 @@ import torch
 from synmandex_data.config import known_fields
 from synmandex_envs.robots.transforms import pose_from_pos_rot, rotation_6d_to_matrix
 
-from .energies import (EnergyOptions, EnergyWeights, HandModel, HandTerms, ObjectGeometry, contact_terms,
-                       grasp_energy)
+from .energies import (EnergyOptions, EnergyWeights, HandModel, HandTerms, ObjectGeometry, _distance,
+                       contact_terms, grasp_energy)
 
 
 class OptimizerError(ValueError):
     """Inconsistent optimizer input (sides, batch sizes, config)."""
 
 
+CONTACT_INITS = ("random", "nearest")
+
+
 @dataclass
 class OptimizerConfig:
-    """The refinement schedule (config ``optimizer``); step sizes are Adam learning rates."""
+    """The refinement schedule (config ``optimizer``); step sizes are Adam learning rates.
+
+    ``contact_init``: the first contact set, ``random`` (:func:`sample_contacts`) or ``nearest``
+    (:func:`nearest_contacts`: the pads nearest the surface at the seed); ``keep_regions``: the
+    resampling proposals only swap a pad for another pad of the same region; ``seeded``: overrides
+    of any of these fields for given seeds (:meth:`for_seeds`; ``refine_object`` applies them to
+    prepared seeds, never to random ones)."""
 
     steps: int = 300
     lr_pos: float = 0.002
@@ -50,11 +63,25 @@ class OptimizerConfig:
     proposals: int = 4
     tol: float = 1e-3
     seed: int = 0
+    contact_init: str = "random"
+    keep_regions: bool = False
+    seeded: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.steps < 1 or self.n_contacts < 1 or self.proposals < 0:
             raise OptimizerError(f"optimizer needs steps >= 1, n_contacts >= 1 and proposals >= 0, got steps="
                                  f"{self.steps}, n_contacts={self.n_contacts}, proposals={self.proposals}")
+        if self.contact_init not in CONTACT_INITS:
+            raise OptimizerError(f"contact_init must be one of {CONTACT_INITS}, got {self.contact_init!r}")
+        self.seeded = known_fields(type(self), self.seeded, OptimizerError, "optimizer.seeded keys")
+        if "seeded" in self.seeded:
+            raise OptimizerError("optimizer.seeded cannot hold 'seeded'")
+        if self.seeded:
+            self.for_seeds()  # a bad override fails here, not when the first seeds arrive
+
+    def for_seeds(self) -> "OptimizerConfig":
+        """This schedule with the ``seeded`` overrides applied (itself when there are none)."""
+        return replace(self, **self.seeded, seeded={}) if self.seeded else self
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "OptimizerConfig":
@@ -103,9 +130,31 @@ def sample_contacts(model: HandModel, bsz: int, k: int, gen: torch.Generator) ->
     return table[regions, pick].to(model.device)
 
 
-def _propose(model: HandModel, contacts: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+def nearest_contacts(model: HandModel, obj: ObjectGeometry, root: torch.Tensor, q: torch.Tensor,
+                     k: int) -> torch.Tensor:
+    """(B, k) pad indices the seeds (root poses (B, 4, 4), joints (B, n), object frame) already
+    bring nearest the surface: slot 0 the thumb pad of smallest |SDF|, then, of the other regions
+    (fingers, palm), the ``k - 1`` whose nearest pad has the smallest |SDF|, each with that pad.
+    The same layout as :func:`sample_contacts` (one thumb pad, distinct regions)."""
+    table, counts = _region_table(model)
+    others = torch.nonzero(counts[1:] > 0).flatten() + 1
+    if counts[0] == 0 or len(others) < k - 1:
+        raise OptimizerError(f"{model.spec.name}: need thumb pads and {k - 1} other pad regions")
+    with torch.no_grad():
+        d = _distance(obj.sdf, model.geometry(root, q)["pads"]).abs().cpu()  # (B, P) m
+    d_reg = torch.where(table[None] >= 0, d[:, table.clamp_min(0)], torch.inf)  # (B, 6, M)
+    best_d, arg = d_reg.min(-1)  # (B, 6): per region its nearest pad's |SDF| and slot
+    pad_of = table[torch.arange(6), arg]  # (B, 6) pad index
+    order = torch.argsort(best_d[:, others], dim=1, stable=True)[:, : k - 1]
+    regions = torch.cat([torch.zeros(len(d), 1, dtype=torch.long), others[order]], 1)
+    return pad_of.gather(1, regions).to(model.device)
+
+
+def _propose(model: HandModel, contacts: torch.Tensor, gen: torch.Generator,
+             keep_regions: bool = False) -> torch.Tensor:
     """Replace one random slot per seed by a random pad of the same slot's region class (thumb
-    slot: another thumb pad; other slots: any pad of a region not used by the other slots)."""
+    slot: another thumb pad; other slots: any pad of a region not used by the other slots; with
+    ``keep_regions`` a pad of the slot's own region)."""
     table, counts = _region_table(model)
     bsz, k = contacts.shape
     cur = contacts.cpu()
@@ -117,7 +166,8 @@ def _propose(model: HandModel, contacts: torch.Tensor, gen: torch.Generator) -> 
     allowed = (~used) & (counts > 0)
     allowed[:, 0] = False  # thumb stays in slot 0 only
     score = torch.rand(bsz, 6, generator=gen) * allowed
-    new_reg = torch.where(slot == 0, torch.zeros_like(slot), score.argmax(1))
+    own = reg[torch.arange(bsz), slot]
+    new_reg = own if keep_regions else torch.where(slot == 0, torch.zeros_like(slot), score.argmax(1))
     pick = (torch.rand(bsz, generator=gen) * counts[new_reg]).long()
     out = cur.clone()
     out[torch.arange(bsz), slot] = table[new_reg, pick]
@@ -192,7 +242,8 @@ class GraspOptimizer:
     def _resample(self, vars_, init, contacts, w, gen):
         """Greedy contact switching: ``proposals`` one-slot proposals per seed; each seed keeps the
         lowest-scoring of its current set and its proposals."""
-        props = [{s: _propose(self.models[s], c, gen) for s, c in contacts.items()} for _ in range(self.cfg.proposals)]
+        props = [{s: _propose(self.models[s], c, gen, self.cfg.keep_regions) for s, c in contacts.items()}
+                 for _ in range(self.cfg.proposals)]
         scores = self._contact_scores(vars_, [contacts, *props], w)
         best = torch.stack(scores).argmin(0)  # (B,): 0 keeps the current set
         out = {}
@@ -231,7 +282,7 @@ class GraspOptimizer:
         init = {s: (r.detach(), q.detach()) for s, (r, q) in init.items()}
         n = bsz.pop()
         if contacts is None:
-            contacts = {s: sample_contacts(self.models[s], n, c.n_contacts, gen) for s in sorted(init)}
+            contacts = self._first_contacts(init, n, gen)
         self._w_cache = {}  # cfg / weights may have changed since the last run
         vars_ = self._variables(init)
         opt = self._optimizer(vars_)
@@ -258,6 +309,13 @@ class GraspOptimizer:
                     break
                 step = max(step, math.ceil((1.0 - c.close_frac) * c.steps))  # converged: go close
         return self._result(init, best, done, time.perf_counter() - t0, history)
+
+    def _first_contacts(self, init, n: int, gen: torch.Generator) -> dict[str, torch.Tensor]:
+        """side -> (n, K) first contact set (``cfg.contact_init``)."""
+        k = self.cfg.n_contacts
+        if self.cfg.contact_init == "nearest":
+            return {s: nearest_contacts(self.models[s], self.obj, *init[s], k) for s in sorted(init)}
+        return {s: sample_contacts(self.models[s], n, k, gen) for s in sorted(init)}
 
     def _keep_best(self, vars_, contacts, energy, best_e, best, step, w):
         # Only configurations scored with the full collision weights count as "best", so a

@@ -221,7 +221,8 @@ def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device
     the per-object RNG seed (random seeds, contact resampling); None:
     ``object_seed(cfg.seed, asset.object_id)``, what the refine command uses. ``prepare``: whether
     given seeds are prepared (None: yes, as retargeted human pre-grasps; False for given random seeds,
-    e.g. chosen from a larger random draw, so they start as random seeds always do)."""
+    e.g. chosen from a larger random draw, so they start as random seeds always do). Prepared seeds
+    also refine with ``cfg.optimizer.seeded`` (:meth:`OptimizerConfig.for_seeds`)."""
     cfg = as_refine_config(cfg)
     object_id = asset.object_id
     obj = object_geometry(asset, cfg, device)
@@ -234,7 +235,8 @@ def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device
     init = seeds_to_tensors(seeds, models)
     if given:  # retargeted human pre-grasps: opened and set at a stand-off (cfg.init_seeds)
         init = prepare_seeds(init, models, obj, cfg.init_seeds)
-    ocfg = replace(cfg.optimizer, seed=rng_seed)
+    # Given seeds refine with the optimizer's ``seeded`` overrides (e.g. the contact set they bring).
+    ocfg = replace(cfg.optimizer.for_seeds() if given else cfg.optimizer, seed=rng_seed)
     opt = GraspOptimizer(models, obj, cfg.weights, ocfg, cfg.options)
     res = opt.run(init)
     t0 = time.perf_counter()

@@ -181,3 +181,71 @@ def test_best_energy_is_minimum_over_closing_steps(setup, monkeypatch):
     best = torch.stack(totals[first_closing:]).min(0).values
     assert torch.allclose(res.energy, best, rtol=1e-6, atol=1e-6)
     assert bool((res.energy < torch.stack(totals[first_closing:])[0]).any())  # it did improve
+
+
+def test_nearest_contacts_pick_the_pads_nearest_the_surface(setup):
+    # Slot 0 is the thumb pad of smallest |SDF|; the other slots are the k - 1 non-thumb regions whose
+    # nearest pad is closest to the surface, each with that pad (brute force over every region below).
+    from synmandex_data.grasp.optimizer import nearest_contacts
+
+    _, obj, model, root, q = setup
+    k = 4
+    got = nearest_contacts(model, obj, root, q, k)
+    with torch.no_grad():
+        d = obj.sdf.distance(model.geometry(root, q)["pads"]).abs()
+    reg = model.pad_regions
+    for b in range(len(root)):
+        per_region = {}
+        for r in range(6):
+            idx = torch.nonzero(reg == r).flatten()
+            if len(idx):
+                per_region[r] = (float(d[b, idx].min()), int(idx[d[b, idx].argmin()]))
+        assert int(got[b, 0]) == per_region[0][1]
+        others = sorted((v for r, v in per_region.items() if r > 0))[: k - 1]
+        assert sorted(got[b, 1:].tolist()) == sorted(p for _, p in others)
+        # every chosen non-thumb pad is at least as near as every region's nearest pad left out
+        left_out = [v[0] for r, v in per_region.items() if r > 0 and v[1] not in got[b].tolist()]
+        assert max(float(d[b, p]) for p in got[b, 1:]) <= min(left_out) + 1e-9
+    # a different seed pose moves the choice: the selection follows the seed, not a fixed set
+    flipped = root.clone()
+    flipped[:, :3, 3] = -flipped[:, :3, 3]  # the palm now faces away from the sphere
+    assert not torch.equal(nearest_contacts(model, obj, flipped, q, k), got)
+
+
+def test_contact_init_nearest_starts_from_the_nearest_set(setup, monkeypatch):
+    # With contact_init=nearest and no resampling the run keeps exactly nearest_contacts' set;
+    # random (the default) draws another one.
+    from synmandex_data.grasp.optimizer import nearest_contacts
+
+    _, obj, model, root, q = setup
+    base = {**CFG, "steps": 6, "resample_every": 0}
+    near = GraspOptimizer({"right": model}, obj, EnergyWeights(),
+                          OptimizerConfig(**base, contact_init="nearest")).run({"right": (root, q)})
+    assert torch.equal(near.contacts["right"], nearest_contacts(model, obj, root, q, 5))
+    rand = GraspOptimizer({"right": model}, obj, EnergyWeights(), OptimizerConfig(**base)).run({"right": (root, q)})
+    assert not torch.equal(rand.contacts["right"], near.contacts["right"])
+
+
+def test_keep_regions_proposals_stay_in_their_regions(setup):
+    model = setup[2]
+    cur = sample_contacts(model, 64, 5, torch.Generator().manual_seed(0))
+    gen = torch.Generator().manual_seed(1)
+    kept = _propose(model, cur, gen, keep_regions=True)
+    assert torch.equal(model.pad_regions[kept], model.pad_regions[cur])
+    moved = _propose(model, cur, torch.Generator().manual_seed(1))
+    assert not torch.equal(model.pad_regions[moved], model.pad_regions[cur])  # the default may change regions
+
+
+def test_seeded_overrides_apply_only_through_for_seeds():
+    cfg = OptimizerConfig.from_dict({"contact_init": "random", "seeded": {"contact_init": "nearest",
+                                                                          "keep_regions": True}})
+    assert cfg.contact_init == "random" and not cfg.keep_regions
+    seeded = cfg.for_seeds()
+    assert seeded.contact_init == "nearest" and seeded.keep_regions and seeded.seeded == {}
+    assert OptimizerConfig().for_seeds() == OptimizerConfig()
+    with pytest.raises(OptimizerError, match="contact_init"):
+        OptimizerConfig(contact_init="human")
+    with pytest.raises(OptimizerError, match="seeded"):
+        OptimizerConfig(seeded={"not_a_key": 1})
+    with pytest.raises(OptimizerError, match="contact_init"):
+        OptimizerConfig(seeded={"contact_init": "human"})

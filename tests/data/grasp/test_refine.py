@@ -165,3 +165,28 @@ def test_given_random_seeds_refined_unprepared_match_the_internal_random_draw():
     internal = roots()
     np.testing.assert_allclose(roots(seeds=seeds, prepare=False), internal, atol=1e-9)
     assert np.abs(roots(seeds=seeds) - internal).max() > 1e-4
+
+
+def test_seeded_optimizer_overrides_reach_given_seeds_only():
+    """``optimizer.seeded`` (here the nearest-pad contact set) changes the refinement of given, prepared
+    seeds and leaves given random seeds (``prepare=False``) exactly as without it."""
+    from synmandex_data.grasp.init import random_seeds
+    from synmandex_data.grasp.refine import cached_hand_models, object_geometry, refine_object
+    from synmandex_data.runner import ObjectSelection
+
+    asset = ObjectSelection.from_config({"object_ids": ["ball_000"]}).resolve()[0][0].load()
+    base = {"n_seeds": 3, "optimizer": {"steps": 6, "resample_every": 0}, "sdf": {"resolution": 20},
+            "object_points": 64}
+    plain_cfg = RefineConfig.from_dict(base)
+    seeded_cfg = RefineConfig.from_dict({**base, "optimizer": {**base["optimizer"],
+                                                               "seeded": {"contact_init": "nearest"}}})
+    models = cached_hand_models(tuple(plain_cfg.hands), "cpu")
+    seeds = random_seeds(models, asset.mesh, object_geometry(asset, plain_cfg, "cpu"), asset.object_id, 3, 5,
+                         plain_cfg.init_random)
+
+    def roots(cfg, **kw):
+        return np.stack([g.poses[0].position for g in refine_object(asset, models, cfg, "cpu", seeds=seeds, rng_seed=5,
+                                                                    **kw).grasps])
+
+    np.testing.assert_allclose(roots(seeded_cfg, prepare=False), roots(plain_cfg, prepare=False), atol=1e-9)
+    assert np.abs(roots(seeded_cfg) - roots(plain_cfg)).max() > 1e-5
