@@ -17,7 +17,14 @@ Terms (each returns (B,), zero when the constraint holds):
   the pad faces the surface).
 - ``force_closure``: differentiable force-closure energy of the chosen contacts, by default the
   frictional equilibrium residual :func:`friction_fc_energy` (DFC generalised to Coulomb cones and
-  unequal forces); DFC and the sampled ``-Q_FC`` of :mod:`.force_closure` are options.
+  unequal forces); DFC and the sampled ``-Q_FC`` of :mod:`.force_closure` are options. Bimanual
+  grasps: on the union of both hands' chosen contacts.
+- ``force_closure_hand`` (bimanual): the same configured force-closure energy of EACH hand's own chosen
+  contacts, summed over the two hands (unitless like ``force_closure``); 0 for one hand (there
+  ``force_closure`` is that hand's own). The union term is ~0 when the two hands squeeze the object
+  between them although neither holds it alone; a task whose last phase leaves ONE hand holding
+  (handover receiver, in-grasp stabilizer) needs each hand's own closure. Weight 0 by default; it is
+  computed only when its weight is non-zero.
 - ``joint_limits``: violation of joint limits (rad); ``reg``: ``||q - q_init||^2`` over wrist
   position (m), rotation (Frobenius, unitless) and joints (rad).
 - ``inter_hand`` (bimanual): overlap of the two hands' spheres (m).
@@ -40,7 +47,7 @@ from . import force_closure as fc
 
 FC_MODELS = ("friction", "dfc", "qfc")
 TERMS = ("penetration", "object_in_hand", "self_collision", "table", "contact", "align", "force_closure",
-         "joint_limits", "reg", "inter_hand", "closure")
+         "joint_limits", "reg", "inter_hand", "closure", "force_closure_hand")
 
 
 class EnergyError(ValueError):
@@ -62,6 +69,7 @@ class EnergyWeights:
     reg: float = 0.0
     inter_hand: float = 4000.0
     closure: float = 0.0
+    force_closure_hand: float = 0.0  # per-hand closure of bimanual grasps; 0: off (unchanged behaviour)
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "EnergyWeights":
@@ -469,11 +477,13 @@ class HandTerms:
 
 
 def contact_terms(obj: ObjectGeometry, hands: list[tuple[HandModel, dict[str, torch.Tensor], torch.Tensor]],
-                  opt: EnergyOptions) -> dict[str, torch.Tensor]:
+                  opt: EnergyOptions, per_hand: bool = False) -> dict[str, torch.Tensor]:
     """``contact``, ``align`` and ``closure`` summed over the hands and ``force_closure`` on the
     union of their chosen pads, each (B,); ``hands``: (model, its :meth:`HandModel.geometry`,
-    chosen pads (B, K)) per hand. Shared by :func:`grasp_energy` and the optimizer's contact
-    resampling, so both score a contact set the same way."""
+    chosen pads (B, K)) per hand. With ``per_hand`` and two hands also ``force_closure_hand``: the
+    sum over the hands of the force-closure energy of each hand's own pads (:func:`per_hand_fc_energy`).
+    Shared by :func:`grasp_energy` and the optimizer's contact resampling, so both score a contact
+    set the same way."""
     terms: dict[str, torch.Tensor] = {}
     fc_pts, fc_nrm = [], []
     for model, g, chosen in hands:
@@ -486,7 +496,18 @@ def contact_terms(obj: ObjectGeometry, hands: list[tuple[HandModel, dict[str, to
         fc_pts.append(pads)
         fc_nrm.append(n_obj)
     terms["force_closure"] = force_closure_energy(obj, torch.cat(fc_pts, 1), torch.cat(fc_nrm, 1), opt)
+    if per_hand and len(hands) == 2:
+        terms["force_closure_hand"] = per_hand_fc_energy(obj, fc_pts, fc_nrm, opt)
     return terms
+
+
+def per_hand_fc_energy(obj: ObjectGeometry, points: list[torch.Tensor], normals: list[torch.Tensor],
+                       opt: EnergyOptions) -> torch.Tensor:
+    """Sum over hands of the configured force-closure energy (:func:`force_closure_energy`) of each
+    hand's own contacts: ``points`` / ``normals`` one (B, K_h, 3) tensor per hand (object frame, m;
+    outward object normals), (B,). With the ``friction`` model: zero iff every hand alone can hold
+    the object in equilibrium with all its contacts pushing."""
+    return sum(force_closure_energy(obj, p, n, opt) for p, n in zip(points, normals))
 
 
 def grasp_energy(obj: ObjectGeometry, hands: list[HandTerms], w: EnergyWeights,
@@ -494,7 +515,9 @@ def grasp_energy(obj: ObjectGeometry, hands: list[HandTerms], w: EnergyWeights,
     """Total weighted energy (B,) and the unweighted terms (each (B,)) for one or two hands.
 
     Force closure is evaluated on the union of all hands' chosen contacts (bimanual grasps share
-    the object); the inter-hand term needs exactly two hands. Spheres with ``sdf(c) < r +
+    the object) and, when ``w.force_closure_hand`` is non-zero and there are two hands, on each hand's
+    own contacts (``force_closure_hand``; else that term is 0 and costs nothing); the inter-hand term
+    needs exactly two hands. Spheres with ``sdf(c) < r +
     opt.near_margin`` are checked for object points inside them (covers SDF grid error).
     """
     opt = opt or EnergyOptions()
@@ -517,7 +540,8 @@ def grasp_energy(obj: ObjectGeometry, hands: list[HandTerms], w: EnergyWeights,
         terms["table"] = terms["table"] + table_energy(obj, c, r, opt.table_margin)
         terms["joint_limits"] = terms["joint_limits"] + joint_limit_energy(h.q, h.model.lower, h.model.upper)
         terms["reg"] = terms["reg"] + regularizer(h.root, h.q, h.root_init, h.q_init)
-    terms.update(contact_terms(obj, [(h.model, g, h.contacts) for h, g in zip(hands, geos)], opt))
+    terms.update(contact_terms(obj, [(h.model, g, h.contacts) for h, g in zip(hands, geos)], opt,
+                               per_hand=w.force_closure_hand != 0.0))
     if len(hands) == 2:
         terms["inter_hand"] = inter_hand_energy(geos[0]["spheres"], hands[0].model.radii,
                                                 geos[1]["spheres"], hands[1].model.radii)

@@ -259,3 +259,107 @@ def test_penetration_knee_costs_depth_times_one_plus_depth_over_knee(sphere_obj,
     assert float(linear["penetration"]) == pytest.approx(float(depth.sum()), rel=1e-5)
     assert float(kneed["penetration"]) == pytest.approx(float((depth * (1 + depth / 0.005)).sum()), rel=1e-5)
     assert float(kneed["penetration"]) > 2 * float(linear["penetration"])  # centimetre depths: much dearer
+
+
+# ------------------------------------------------------------------ per-hand force closure (bimanual)
+def _pinch_pair(model: E.HandModel, q: torch.Tensor, width: float) -> tuple[int, int]:
+    """(thumb pad, other-finger pad) of ``model`` at joints ``q`` whose distance is closest to ``width`` (m)."""
+    pads = model.geometry(torch.eye(4)[None], q[None])["pads"][0]
+    thumb = model.pad_regions == 0
+    gap = torch.where(thumb[:, None] & ~thumb[None, :], (torch.cdist(pads, pads) - width).abs(), torch.inf)
+    i, j = divmod(int(gap.argmin()), len(pads))
+    return i, j
+
+
+def _rotation_onto(u: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """A rotation (3, 3) taking unit vector ``u`` onto unit vector ``v`` (Rodrigues)."""
+    axis, c = torch.cross(u, v, dim=0), float(u @ v)
+    s = float(axis.norm())
+    if s < 1e-9:
+        return torch.eye(3) if c > 0 else -torch.eye(3)  # antiparallel: -I is not a rotation, unused here
+    k = axis / s
+    kx = torch.tensor([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return torch.eye(3) + s * kx + (1 - c) * kx @ kx
+
+
+def _pinch_hand(model: E.HandModel, pair: tuple[int, int], a: torch.Tensor, b: torch.Tensor) -> E.HandTerms:
+    """The hand (open pose) placed rigidly so that its pads ``pair`` lie at object-frame points ``a``, ``b``
+    (their distance must equal the pads' distance), those two pads chosen as its contacts."""
+    q = model.open_pose[None]
+    pads = model.geometry(torch.eye(4)[None], q)["pads"][0]
+    pi, pj = pads[pair[0]], pads[pair[1]]
+    rot = _rotation_onto((pj - pi) / (pj - pi).norm(), (b - a) / (b - a).norm())
+    root = torch.eye(4)
+    root[:3, :3] = rot
+    root[:3, 3] = (a + b) / 2 - rot @ ((pi + pj) / 2)
+    placed = model.geometry(root[None], q)["pads"][0]
+    assert torch.allclose(placed[list(pair)], torch.stack([a, b]), atol=1e-3)  # the pads are where asked
+    return E.HandTerms(model, root[None], q, root[None], q, torch.tensor([list(pair)]))
+
+
+@pytest.fixture(scope="module")
+def pinches(sphere_obj, hand):
+    """Two bimanual configurations on the sphere (radius R, centred at the object origin), each hand a
+    thumb-finger pinch of two pads ON the surface:
+
+    - ``both_hold``: right pinch along x through the centre (+-R x), left pinch along y through the centre:
+      each pinch is antipodal, so each hand alone holds the sphere (equal opposite forces);
+    - ``right_only``: the same right pinch; the left pinches a chord of 5.5 cm parallel to y, off the centre
+      along +x: its two inward normals lean 47 deg from the chord, outside the friction cone (atan 0.5 =
+      27 deg), so the left alone cannot hold it, while the right's contacts balance the left's net push
+      along -x: together the four contacts still reach equilibrium.
+    """
+    left = E.HandModel(load_builtin("xhand_left"))
+    x, y = torch.tensor([1.0, 0.0, 0.0]), torch.tensor([0.0, 1.0, 0.0])
+    right_pair = _pinch_pair(hand, hand.open_pose, 2 * R)
+    rp = hand.geometry(torch.eye(4)[None], hand.open_pose[None])["pads"][0]
+    half_r = float((rp[right_pair[0]] - rp[right_pair[1]]).norm()) / 2  # ~R
+    right = _pinch_hand(hand, right_pair, half_r * x, -half_r * x)
+    lp = left.geometry(torch.eye(4)[None], left.open_pose[None])["pads"][0]
+    wide = _pinch_pair(left, left.open_pose, 2 * R)
+    half_w = float((lp[wide[0]] - lp[wide[1]]).norm()) / 2
+    narrow = _pinch_pair(left, left.open_pose, 0.055)
+    half_n = float((lp[narrow[0]] - lp[narrow[1]]).norm()) / 2
+    off = math.sqrt(R * R - half_n * half_n)  # the chord's distance from the centre: its ends on the surface
+    return {"both_hold": [right, _pinch_hand(left, wide, half_w * y, -half_w * y)],
+            "right_only": [right, _pinch_hand(left, narrow, off * x + half_n * y, off * x - half_n * y)]}
+
+
+def test_force_closure_hand_zero_weight_is_neutral(sphere_obj, hand, pinches):
+    """Weight 0 (the default): the term is not computed (0) and the total is the other terms' sum; weight
+    w > 0 adds exactly w times the term; for one hand the term is 0 at any weight."""
+    assert E.EnergyWeights().force_closure_hand == 0.0
+    hands = pinches["right_only"]
+    total0, t0 = E.grasp_energy(sphere_obj, hands, E.EnergyWeights())
+    assert float(t0["force_closure_hand"]) == 0.0
+    w = E.EnergyWeights.from_dict({"force_closure_hand": 30.0})
+    total1, t1 = E.grasp_energy(sphere_obj, hands, w)
+    for k in E.TERMS:
+        if k != "force_closure_hand":
+            assert torch.allclose(t0[k], t1[k], rtol=1e-6, atol=1e-9), k
+    assert float(t1["force_closure_hand"]) > 0.0
+    assert torch.allclose(total1, total0 + 30.0 * t1["force_closure_hand"], rtol=1e-6)
+    one0, _ = E.grasp_energy(sphere_obj, hands[:1], E.EnergyWeights())
+    one1, t_one = E.grasp_energy(sphere_obj, hands[:1], w)
+    assert float(t_one["force_closure_hand"]) == 0.0 and torch.allclose(one0, one1, rtol=1e-6)
+
+
+def test_force_closure_hand_penalises_a_hand_that_cannot_hold_alone(sphere_obj, pinches):
+    """The union force closure cannot tell the two configurations apart (both ~0); the per-hand term is
+    ~0 where each hand holds alone and clearly positive where the left alone cannot, so with its
+    weight > 0 the energy of ``right_only`` is higher; its gradient moves the left hand."""
+    w = E.EnergyWeights(**{f: 0.0 for f in E.TERMS})
+    w.force_closure_hand = 30.0
+    (tot_ok, t_ok), (tot_bad, t_bad) = (E.grasp_energy(sphere_obj, pinches[k], w) for k in ("both_hold", "right_only"))
+    for t in (t_ok, t_bad):
+        assert float(t["contact"]) < 4e-3  # the four pads lie on the surface (grid SDF error ~1 mm each)
+    assert float(t_bad["force_closure_hand"]) > 0.05
+    assert float(t_ok["force_closure_hand"]) < 0.2 * float(t_bad["force_closure_hand"])
+    assert float(t_bad["force_closure"]) < 0.2 * float(t_bad["force_closure_hand"])  # union blind to it
+    assert float(tot_bad) > float(tot_ok)
+    # the left hand's pads depend on its root: the term's gradient reaches it
+    left = pinches["right_only"][1]
+    root = left.root.clone().requires_grad_(True)
+    moved = [pinches["right_only"][0], E.HandTerms(left.model, root, left.q, left.root_init, left.q_init, left.contacts)]
+    E.grasp_energy(sphere_obj, moved, w)[0].sum().backward()
+    assert float(root.grad.abs().sum()) > 0.0
