@@ -132,7 +132,8 @@ def legacy_tables(name: str, model, real: np.ndarray | None, args) -> None:
 def seed_check(object_ids: list[str], cfg: GeoRTConfig, cache_dir: str | None) -> None:
     """Corpus pre-grasps -> XHand seeds; print time per hand, penetration and self-collision."""
     from synmandex_data.grasp.sdf import exact_signed_distance_np
-    from synmandex_data.human_prior.corpus import CorpusConfig, synthesize_object_with_stats
+    from synmandex_data.human_prior.corpus_config import CorpusConfig
+    from synmandex_data.human_prior.synthesize import synthesize_object_with_stats
     from synmandex_data.retarget.seeds import retarget_pregrasps
     from synmandex_data.retarget.selfcollision import SelfCollisionModel
     from synmandex_envs import objects

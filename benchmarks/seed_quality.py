@@ -67,7 +67,7 @@ def make_seeds(source: str, asset, models, obj, rcfg, rng_seed: int, n: int, ret
 
     sides = sorted(models)  # side -> hand model
     if source == "taxonomy":
-        from synmandex_data.human_prior.corpus import synthesize_object
+        from synmandex_data.human_prior.synthesize import synthesize_object
 
         records = synthesize_object(asset, taxonomy or None, rng=rng_seed)
     elif source == "prior":

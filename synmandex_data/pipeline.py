@@ -156,7 +156,7 @@ class GenerateJob:
 
     def _taxonomy_seeds(self, asset, seed: int):
         """Seeds from the taxonomy synthesizer itself (the prior's training corpus, no model)."""
-        from synmandex_data.human_prior.corpus import synthesize_object
+        from synmandex_data.human_prior.synthesize import synthesize_object
 
         synth = dict(self.prior.get("taxonomy") or {})
         return self._retarget(synthesize_object(asset, synth or None, rng=seed), seed, "taxonomy", asset)

@@ -87,7 +87,7 @@ def draw_records(ax, mesh, hands: Sequence[HumanPreGrasp], show_contact: bool = 
         _draw_hand(ax, r.keypoints)
         pts.append(r.keypoints)
         if show_contact and "contact_theta" in r.meta:
-            from synmandex_data.human_prior.corpus import contact_keypoints
+            from synmandex_data.human_prior.synthesize import contact_keypoints
 
             kc = contact_keypoints(r)
             _draw_hand(ax, kc, alpha=0.25, lw=1.0)

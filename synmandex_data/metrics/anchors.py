@@ -33,7 +33,8 @@ class AnchorError(ValueError):
 def contact_frame_records(records: Sequence) -> list:
     """The records with their contact frame (``meta`` contact keypoints, wrist, joint angles) as the
     record's own keypoints / ``wrist_pos`` / ``theta`` (taxonomy corpus records)."""
-    from synmandex_data.human_prior.corpus import CorpusError, contact_keypoints
+    from synmandex_data.human_prior.corpus_config import CorpusError
+    from synmandex_data.human_prior.synthesize import contact_keypoints
 
     if not records:
         return []
