@@ -34,15 +34,16 @@ class OptimizerError(ValueError):
     """Inconsistent optimizer input (sides, batch sizes, config)."""
 
 
-CONTACT_INITS = ("random", "nearest")
+CONTACT_INITS = ("random", "nearest", "regions")
 
 
 @dataclass
 class OptimizerConfig:
     """The refinement schedule (config ``optimizer``); step sizes are Adam learning rates.
 
-    ``contact_init``: the first contact set, ``random`` (:func:`sample_contacts`) or ``nearest``
-    (:func:`nearest_contacts`: the pads nearest the surface at the seed); ``keep_regions``: the
+    ``contact_init``: the first contact set, ``random`` (:func:`sample_contacts`), ``nearest``
+    (:func:`nearest_contacts`: the pads nearest the surface at the seed) or ``regions`` (the
+    regions nearest the surface at the seed, a random pad of each); ``keep_regions``: the
     resampling proposals only swap a pad for another pad of the same region; ``seeded``: overrides
     of any of these fields for given seeds (:meth:`for_seeds`; ``refine_object`` applies them to
     prepared seeds, never to random ones)."""
@@ -131,10 +132,11 @@ def sample_contacts(model: HandModel, bsz: int, k: int, gen: torch.Generator) ->
 
 
 def nearest_contacts(model: HandModel, obj: ObjectGeometry, root: torch.Tensor, q: torch.Tensor,
-                     k: int) -> torch.Tensor:
+                     k: int, gen: torch.Generator | None = None) -> torch.Tensor:
     """(B, k) pad indices the seeds (root poses (B, 4, 4), joints (B, n), object frame) already
     bring nearest the surface: slot 0 the thumb pad of smallest |SDF|, then, of the other regions
     (fingers, palm), the ``k - 1`` whose nearest pad has the smallest |SDF|, each with that pad.
+    With ``gen`` only the regions are chosen so, and each gets a random pad of its own.
     The same layout as :func:`sample_contacts` (one thumb pad, distinct regions)."""
     table, counts = _region_table(model)
     others = torch.nonzero(counts[1:] > 0).flatten() + 1
@@ -147,6 +149,9 @@ def nearest_contacts(model: HandModel, obj: ObjectGeometry, root: torch.Tensor, 
     pad_of = table[torch.arange(6), arg]  # (B, 6) pad index
     order = torch.argsort(best_d[:, others], dim=1, stable=True)[:, : k - 1]
     regions = torch.cat([torch.zeros(len(d), 1, dtype=torch.long), others[order]], 1)
+    if gen is not None:
+        pick = (torch.rand(regions.shape, generator=gen) * counts[regions]).long()
+        return table[regions, pick].to(model.device)
     return pad_of.gather(1, regions).to(model.device)
 
 
@@ -313,8 +318,9 @@ class GraspOptimizer:
     def _first_contacts(self, init, n: int, gen: torch.Generator) -> dict[str, torch.Tensor]:
         """side -> (n, K) first contact set (``cfg.contact_init``)."""
         k = self.cfg.n_contacts
-        if self.cfg.contact_init == "nearest":
-            return {s: nearest_contacts(self.models[s], self.obj, *init[s], k) for s in sorted(init)}
+        if self.cfg.contact_init in ("nearest", "regions"):
+            g = gen if self.cfg.contact_init == "regions" else None
+            return {s: nearest_contacts(self.models[s], self.obj, *init[s], k, g) for s in sorted(init)}
         return {s: sample_contacts(self.models[s], n, k, gen) for s in sorted(init)}
 
     def _keep_best(self, vars_, contacts, energy, best_e, best, step, w):

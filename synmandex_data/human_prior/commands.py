@@ -125,7 +125,9 @@ def table_training_set(records: list[HumanPreGrasp], assets: dict, encoder: BPSE
 @dataclass
 class SampleConfig:
     """Sampling of one object: ``n`` pre-grasps, ``ddim_steps`` (0: full ancestral DDPM), and the
-    labels to condition on (None: drawn from the checkpoint's training mix)."""
+    labels to condition on (None: drawn from the checkpoint's training mix). ``temperature``
+    scales the sampler's noise (starting and injected; :meth:`PreGraspDiffusion.sample`): 1 is the
+    model's distribution, lower values pull the samples toward its modes, 0 is noise-free."""
 
     n: int = 32
     ddim_steps: int = 20
@@ -146,6 +148,7 @@ class SampleConfig:
     # object), so the table filter can keep proposals on the free side. A table-frame prior turns
     # the rested object about the table's up axis instead (TABLE_YAWS): the table stays under it.
     frames: int = 4
+    temperature: float = 1.0
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "SampleConfig":
@@ -242,9 +245,10 @@ def _sample_turned(prior: HumanPrior, asset, turn: np.ndarray, lab: np.ndarray, 
     code_t = torch.as_tensor(code)
     lab_t = torch.as_tensor(lab)
     if int(cfg.ddim_steps) > 0:
-        h = prior.model.sample_ddim(code_t, lab_t, len(lab), steps=int(cfg.ddim_steps), generator=gen)
+        h = prior.model.sample_ddim(code_t, lab_t, len(lab), steps=int(cfg.ddim_steps), generator=gen,
+                                    temperature=float(cfg.temperature))
     else:
-        h = prior.model.sample(code_t, lab_t, len(lab), generator=gen)
+        h = prior.model.sample(code_t, lab_t, len(lab), generator=gen, temperature=float(cfg.temperature))
     return transform_vectors(h.cpu().numpy().astype(np.float64), inverse(T)).astype(np.float32)
 
 

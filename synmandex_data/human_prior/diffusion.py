@@ -404,17 +404,24 @@ class PreGraspDiffusion(nn.Module):
         return x0.clamp(-self.cfg.x0_clip, self.cfg.x0_clip)
 
     @torch.no_grad()
-    def sample(self, bps: torch.Tensor, labels: torch.Tensor, n: int, generator: torch.Generator | None = None) -> torch.Tensor:
-        """Ancestral DDPM sampling (Eq. 13, Sigma = posterior variance): n vectors (n,29), SI units."""
+    def sample(self, bps: torch.Tensor, labels: torch.Tensor, n: int, generator: torch.Generator | None = None,
+               temperature: float = 1.0) -> torch.Tensor:
+        """Ancestral DDPM sampling (Eq. 13, Sigma = posterior variance): n vectors (n,29), SI units.
+
+        ``temperature`` scales the starting noise and every injected noise draw (normalised units):
+        1 is the model's distribution, below 1 concentrates the samples toward its modes, 0 is the
+        noise-free chain (the same output for the same code and labels, whatever the generator)."""
+        _check_temperature(temperature)
         bps, labels = self._check(bps, labels, n)
         s = self.schedule
-        z = torch.randn(n, self.cfg.x_dim, device=self.device, generator=generator)
+        z = temperature * torch.randn(n, self.cfg.x_dim, device=self.device, generator=generator)
         for step in reversed(range(self.cfg.timesteps)):
             t = torch.full((n,), step, device=self.device, dtype=torch.long)
             x0 = self._x0(z, t, self.net(z, t, bps, labels))
             mean = s.post_c0[step] * x0 + s.post_ct[step] * z
             if step > 0:
-                z = mean + s.post_var[step].sqrt() * torch.randn(z.shape, device=self.device, generator=generator)
+                noise = torch.randn(z.shape, device=self.device, generator=generator)
+                z = mean + temperature * s.post_var[step].sqrt() * noise
             else:
                 z = mean
         return self.normalizer.denormalize(z)
@@ -428,14 +435,19 @@ class PreGraspDiffusion(nn.Module):
         steps: int = 10,
         eta: float = 0.0,
         generator: torch.Generator | None = None,
+        temperature: float = 1.0,
     ) -> torch.Tensor:
-        """DDIM (Song et al. 2021) over ``steps`` evenly spaced timesteps; eta=0 is deterministic given the noise."""
+        """DDIM (Song et al. 2021) over ``steps`` evenly spaced timesteps; eta=0 is deterministic given the noise.
+
+        ``temperature`` scales the starting noise (and, with eta > 0, the injected noise), as in
+        :meth:`sample`: 1 unchanged, 0 one output per code and labels."""
         if not 1 <= steps <= self.cfg.timesteps:
             raise DiffusionError(f"steps must be in 1..{self.cfg.timesteps}, got {steps}")
+        _check_temperature(temperature)
         bps, labels = self._check(bps, labels, n)
         abar = self.schedule.abar
         ts = torch.linspace(self.cfg.timesteps - 1, 0, steps).round().long().tolist()
-        z = torch.randn(n, self.cfg.x_dim, device=self.device, generator=generator)
+        z = temperature * torch.randn(n, self.cfg.x_dim, device=self.device, generator=generator)
         for i, step in enumerate(ts):
             t = torch.full((n,), step, device=self.device, dtype=torch.long)
             eps = self.net(z, t, bps, labels)
@@ -450,8 +462,13 @@ class PreGraspDiffusion(nn.Module):
             sigma = eta * ((1 - a_prev) / (1 - a) * (1 - a / a_prev)).clamp_min(0).sqrt()
             z = a_prev.sqrt() * x0 + (1 - a_prev - sigma**2).clamp_min(0).sqrt() * eps
             if eta > 0:
-                z = z + sigma * torch.randn(z.shape, device=self.device, generator=generator)
+                z = z + temperature * sigma * torch.randn(z.shape, device=self.device, generator=generator)
         return self.normalizer.denormalize(z)
+
+
+def _check_temperature(temperature: float) -> None:
+    if not (temperature >= 0.0 and math.isfinite(temperature)):
+        raise DiffusionError(f"sampling temperature must be finite and >= 0, got {temperature}")
 
 
 # ----------------------------------------------------------------------------- checkpoints

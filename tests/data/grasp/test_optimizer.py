@@ -249,3 +249,13 @@ def test_seeded_overrides_apply_only_through_for_seeds():
         OptimizerConfig(seeded={"not_a_key": 1})
     with pytest.raises(OptimizerError, match="contact_init"):
         OptimizerConfig(seeded={"contact_init": "human"})
+
+
+def test_regions_contacts_keep_the_nearest_regions_with_random_pads(setup):
+    from synmandex_data.grasp.optimizer import nearest_contacts
+
+    _, obj, model, root, q = setup
+    near = nearest_contacts(model, obj, root, q, 5)
+    reg = nearest_contacts(model, obj, root, q, 5, torch.Generator().manual_seed(0))
+    assert torch.equal(model.pad_regions[reg], model.pad_regions[near])
+    assert not torch.equal(reg, near)  # the pads inside the regions are drawn, not the nearest

@@ -186,3 +186,26 @@ def test_loss_with_code_table_equals_per_row_codes() -> None:
     torch.testing.assert_close(grads[0], grads[1], rtol=1e-4, atol=1e-6)
     with pytest.raises(DiffusionError, match="obj_index"):
         model.loss(torch.as_tensor(x)[idx], torch.as_tensor(codes), torch.as_tensor(lab)[idx], obj_index=obj[:2])
+
+
+def test_sampling_temperature(toy_model) -> None:
+    # temperature 1 is the old sampler exactly (same generator, same draws); 0 is noise-free, so the
+    # output no longer depends on the generator and every row is the same; in between the samples
+    # concentrate (smaller spread about their mode than at 1).
+    res, codes = toy_model
+    code, lab = torch.tensor(codes[0]), torch.tensor(labels_for("right", "power_wrap", "single"))
+    for sampler, kw in ((res.model.sample, {}), (res.model.sample_ddim, {"steps": 10, "eta": 1.0})):
+        plain = sampler(code, lab, 64, generator=torch.Generator().manual_seed(3), **kw)
+        one = sampler(code, lab, 64, generator=torch.Generator().manual_seed(3), temperature=1.0, **kw)
+        assert torch.equal(plain, one)
+        zero_a = sampler(code, lab, 8, generator=torch.Generator().manual_seed(3), temperature=0.0, **kw)
+        zero_b = sampler(code, lab, 8, generator=torch.Generator().manual_seed(4), temperature=0.0, **kw)
+        assert torch.allclose(zero_a, zero_b, atol=1e-6)
+        assert torch.allclose(zero_a, zero_a[:1].expand_as(zero_a), atol=1e-6)
+        assert not torch.allclose(plain[:8], zero_a, atol=1e-3)
+        cold = sampler(code, lab, 200, generator=torch.Generator().manual_seed(5), temperature=0.3, **kw).numpy()
+        warm = sampler(code, lab, 200, generator=torch.Generator().manual_seed(5), **kw).numpy()
+        spread = [np.median(_assign(s, 0)[0]) for s in (cold, warm)]
+        assert spread[0] < spread[1], spread
+    with pytest.raises(DiffusionError, match="temperature"):
+        res.model.sample(code, lab, 4, temperature=-0.1)
