@@ -29,8 +29,10 @@ init_random: {distance_min: 0.02, distance_max: 0.05, jitter_deg: 20.0, joint_no
 # refinement (grasp/init.py SeedPrepConfig): joints blended toward the open pose by `open`, wrist slid
 # (orientation kept) along the palm normal (slide: normal) or toward the nearest surface sample
 # (slide: nearest) to a clear palm stand-off in [distance_min, distance_max] m. Random seeds never pass here.
+# init_seeds.reg: Eq. 4's w_r ||q - q_init||^2 weight while given seeds refine (null: energy.weights.reg),
+# applied with or without `enabled`.
 init_seeds: {enabled: false, open: 1.0, slide: normal, distance_min: 0.02, distance_max: 0.05, clearance: 0.0,
-             max_shift: 0.08, shift_samples: 65}
+             max_shift: 0.08, shift_samples: 65, reg: null}
 energy:
   # Collision terms weigh ~2.7x the contact pull (an L1 distance, so pads reach the surface
   # instead of stalling mm away); measured on 8 train objects x 60 seeds: FC 20.7 -> 41.7 %,

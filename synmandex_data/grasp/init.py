@@ -231,7 +231,10 @@ class SeedPrepConfig:
     ``distance_max`` m from the surface with every collision sphere clear of the object and the
     table by ``clearance`` m: the stand-off random seeds start from, in the human's approach.
     A clear hand that no shift brings into the band takes the clear shift nearest to it; a hand
-    that no shift clears takes the shift with the largest clearance."""
+    that no shift clears takes the shift with the largest clearance.
+
+    ``reg``: the weight of Eq. 4's ``||q - q_init||^2`` (``energy.weights.reg``) while given seeds
+    refine, whether or not they are prepared (None: ``energy.weights.reg``, as for random seeds)."""
 
     enabled: bool = False
     open: float = 1.0
@@ -241,8 +244,11 @@ class SeedPrepConfig:
     clearance: float = 0.0
     max_shift: float = 0.08
     shift_samples: int = 65
+    reg: float | None = None
 
     def __post_init__(self):
+        if self.reg is not None and not self.reg >= 0.0:
+            raise InitError(f"init_seeds.reg must be null or >= 0, got {self.reg}")
         if self.slide not in ("normal", "nearest"):
             raise InitError(f"init_seeds.slide must be 'normal' or 'nearest', got {self.slide!r}")
         if not 0.0 <= self.open <= 1.0 or self.distance_min > self.distance_max or self.shift_samples < 2:

@@ -222,7 +222,8 @@ def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device
     ``object_seed(cfg.seed, asset.object_id)``, what the refine command uses. ``prepare``: whether
     given seeds are prepared (None: yes, as retargeted human pre-grasps; False for given random seeds,
     e.g. chosen from a larger random draw, so they start as random seeds always do). Prepared seeds
-    also refine with ``cfg.optimizer.seeded`` (:meth:`OptimizerConfig.for_seeds`)."""
+    also refine with ``cfg.optimizer.seeded`` (:meth:`OptimizerConfig.for_seeds`) and the
+    regularizer weight ``cfg.init_seeds.reg``."""
     cfg = as_refine_config(cfg)
     object_id = asset.object_id
     obj = object_geometry(asset, cfg, device)
@@ -235,9 +236,13 @@ def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device
     init = seeds_to_tensors(seeds, models)
     if given:  # retargeted human pre-grasps: opened and set at a stand-off (cfg.init_seeds)
         init = prepare_seeds(init, models, obj, cfg.init_seeds)
-    # Given seeds refine with the optimizer's ``seeded`` overrides (e.g. the contact set they bring).
+    # Given seeds refine with the optimizer's ``seeded`` overrides (e.g. the contact set they bring)
+    # and their own pull toward the seed (init_seeds.reg).
     ocfg = replace(cfg.optimizer.for_seeds() if given else cfg.optimizer, seed=rng_seed)
-    opt = GraspOptimizer(models, obj, cfg.weights, ocfg, cfg.options)
+    weights = cfg.weights
+    if given and cfg.init_seeds.reg is not None:
+        weights = replace(weights, reg=float(cfg.init_seeds.reg))
+    opt = GraspOptimizer(models, obj, weights, ocfg, cfg.options)
     res = opt.run(init)
     t0 = time.perf_counter()
     metrics = candidate_metrics(obj, models, res.roots, res.joints, cfg.metrics)

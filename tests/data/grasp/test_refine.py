@@ -190,3 +190,29 @@ def test_seeded_optimizer_overrides_reach_given_seeds_only():
 
     np.testing.assert_allclose(roots(seeded_cfg, prepare=False), roots(plain_cfg, prepare=False), atol=1e-9)
     assert np.abs(roots(seeded_cfg) - roots(plain_cfg)).max() > 1e-5
+
+
+def test_seed_regularizer_weight_holds_given_seeds_near_their_start():
+    """``init_seeds.reg`` weighs Eq. 4's ``||q - q_init||^2`` for given seeds: a strong pull keeps the refined
+    joints (the term's largest part: rad^2 against m^2 for the wrist) nearer the seeds' than without it;
+    given random seeds (``prepare=False``) ignore it."""
+    from synmandex_data.grasp.init import random_seeds
+    from synmandex_data.grasp.refine import cached_hand_models, object_geometry, refine_object
+    from synmandex_data.runner import ObjectSelection
+
+    asset = ObjectSelection.from_config({"object_ids": ["ball_000"]}).resolve()[0][0].load()
+    base = {"n_seeds": 4, "optimizer": {"steps": 30, "patience": 0}, "sdf": {"resolution": 20}, "object_points": 64}
+    free, held = RefineConfig.from_dict(base), RefineConfig.from_dict({**base, "init_seeds": {"reg": 1e4}})
+    assert free.init_seeds.reg is None and free.weights.reg == 0.0
+    models = cached_hand_models(tuple(free.hands), "cpu")
+    seeds = random_seeds(models, asset.mesh, object_geometry(asset, free, "cpu"), asset.object_id, 4, 5, free.init_random)
+    start = np.stack([s.poses[0].joints for s in seeds])
+
+    def moved(cfg, **kw):
+        res = refine_object(asset, models, cfg, "cpu", seeds=seeds, rng_seed=5, **kw)
+        return np.abs(np.stack([g.poses[0].joints for g in res.grasps]) - start).mean(1)
+
+    assert moved(held).mean() < 0.5 * moved(free).mean()
+    np.testing.assert_allclose(moved(held, prepare=False), moved(free, prepare=False), atol=1e-9)
+    with pytest.raises(Exception, match="reg"):
+        RefineConfig.from_dict({"init_seeds": {"reg": -1.0}})
