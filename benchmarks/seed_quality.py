@@ -75,7 +75,7 @@ def make_seeds(source: str, asset, models, obj, rcfg, rng_seed: int, n: int, ret
 
         m = draw_count(n, retarget_cfg.seed_filter)
         if len(sides) == 2:  # bimanual: paired one-hand samples, as generate does
-            from synmandex_data.pipeline import paired_samples
+            from synmandex_data.seed_choice import paired_samples
 
             records = paired_samples(prior, asset, {**(sample or {}), "n": m}, rng_seed)
         else:

@@ -3,10 +3,10 @@ demonstrations -> a LeRobot v3 dataset (DESIGN.md "Data flow"; paper Algorithm 1
 
 Per object (one job of :func:`synmandex_data.runner.run_objects`, resumable):
 
-1. seeds by ``source``: ``random`` (the Optimization-only baseline), ``human_prior`` (SynManDex-Human
-   samples -> GeoRT-style retargeting), ``retarget_only`` (the same retargeted seeds, not refined) or
-   ``taxonomy`` (the taxonomy synthesizer's pre-grasps -> retargeting: the prior's training
-   distribution itself, no checkpoint needed);
+1. seeds by ``source`` (:mod:`synmandex_data.seed_choice`): ``random`` (the Optimization-only
+   baseline), ``human_prior`` (SynManDex-Human samples -> GeoRT-style retargeting), ``retarget_only``
+   (the same retargeted seeds, not refined) or ``taxonomy`` (the taxonomy synthesizer's pre-grasps ->
+   retargeting: the prior's training distribution itself, no checkpoint needed);
 2. refinement (``refine`` config) -> :class:`~synmandex_data.records.RefinedGrasp` s with Table-2
    metrics and static failure labels (retarget-only seeds are scored as they are);
 3. execution (``execute`` config, :mod:`synmandex_data.execute.stage`): keyframes, IK, planned
@@ -22,11 +22,11 @@ from __future__ import annotations
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from synmandex_data.records import SEED_SOURCES, FailureReason, RefinedGrasp
+from synmandex_data.records import FailureReason, RefinedGrasp
+from synmandex_data.seed_choice import SeedChoice, is_bimanual
 
 SOURCES = ("human_prior", "random", "retarget_only", "taxonomy")
 
@@ -71,7 +71,13 @@ class GenerateJob:
 
     @property
     def bimanual(self) -> bool:
-        return len({h.split("_")[-1] for h in self.hands}) == 2
+        return is_bimanual(self.hands)
+
+    def seed_choice(self) -> SeedChoice:
+        """The job's seed stage (:class:`~synmandex_data.seed_choice.SeedChoice`: seeds by ``source``)."""
+        return SeedChoice(source=self.source, hands=self.hands, n_seeds=self.n_seeds, refine=self.refine,
+                          execute=self.execute, prior=self.prior, retarget=self.retarget, device=self.device,
+                          pairing=self._pairing)
 
     def __call__(self, ref, seed: int) -> dict:
         from synmandex_data.dataset import shard_path, write_shard
@@ -102,9 +108,7 @@ class GenerateJob:
         rcfg = RefineConfig.from_dict({**self._refine_dict(), "hands": list(self.hands), "n_seeds": int(self.n_seeds)})
         models = cached_hand_models(tuple(rcfg.hands), self.device)
         t0 = time.perf_counter()
-        seeds = {"random": lambda: self._random_seeds(asset, models, rcfg, seed),
-                 "taxonomy": lambda: self._taxonomy_seeds(asset, seed)}.get(
-            self.source, lambda: self._prior_seeds(asset, seed))()
+        seeds = self.seed_choice().seeds(asset, models, rcfg, seed)
         t_seed = time.perf_counter() - t0
         if seeds is not None and not seeds:
             return [], {"seed_s": t_seed}
@@ -142,115 +146,10 @@ class GenerateJob:
                 timings[key] = timings.get(key, 0.0) + v
         return (out[0], out[1]), timings
 
-    def _retarget(self, records, seed: int, source: str, asset=None):
-        from synmandex_data.retarget.commands import RetargetConfig, retarget_models, retarget_object
-        from synmandex_data.retarget.seedfilter import filter_geometry
-
-        rcfg = RetargetConfig.from_dict({**self.retarget, "hands": list(self.hands), "bimanual": self.bimanual,
-                                         "source": source})
-        # Robot-side seed filter (retarget.seed_filter): penetration / table checked and repaired
-        # against the geometry refinement uses, passing seeds first, n_seeds kept.
-        geometry = filter_geometry(asset, self.refine, self.hands, self.device) \
-            if asset is not None and rcfg.seed_filter.enabled else None
-        return retarget_object(records, retarget_models(rcfg), rcfg, seed, geometry, int(self.n_seeds))
-
     def _taxonomy_seeds(self, asset, seed: int):
-        """Seeds from the taxonomy synthesizer itself (the prior's training corpus, no model)."""
-        from synmandex_data.human_prior.synthesize import synthesize_object
-
-        synth = dict(self.prior.get("taxonomy") or {})
-        return self._retarget(synthesize_object(asset, synth or None, rng=seed), seed, "taxonomy", asset)
-
-    def _prior_seeds(self, asset, seed: int):
-        if self.bimanual and self._pairing.seeds == "arm_aware":
-            return self._arm_paired_seeds(asset, seed)
-        if not self.bimanual and self._pairing.reach_seeds:
-            return self._reachable_seeds(asset, seed)
-        from synmandex_data.human_prior.commands import SampleConfig, cached_prior, sample_object
-
-        prior = cached_prior(str(self.prior["checkpoint"]), dict(self.prior.get("bps") or {}), self.device)
-        sides = sorted({h.split("_")[-1] for h in self.hands})
-        from synmandex_data.retarget.seedfilter import SeedFilterConfig, draw_count
-
-        n = draw_count(self.n_seeds, SeedFilterConfig.from_dict(self.retarget.get("seed_filter")))  # filter keeps n_seeds
-        base = {k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps", "taxonomy")} | {"n": n}
-        if len(sides) == 1:
-            records = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": sides[0]}), seed)
-        else:
-            records = paired_samples(prior, asset, base, seed)
-        return self._retarget(records, seed, self.source, asset)
-
-    def _oversampled_seeds(self, asset, hand: str, seed: int) -> list:
-        """``pairing.seed_oversample`` x ``n_seeds`` one-hand prior seeds of ``hand``, retargeted and
-        seed-filtered with every drawn seed kept (passing ones first): the arm-aware choice that
-        follows replaces the seed filter's own oversampling (the same number of prior draws)."""
-        from dataclasses import replace
-
-        retarget = {**self.retarget, "seed_filter": {**dict(self.retarget.get("seed_filter") or {}), "oversample": 1}}
-        sub = replace(self, hands=[hand], n_seeds=int(self._pairing.seed_oversample) * int(self.n_seeds),
-                      pairing={"reach_seeds": False}, retarget=retarget)
-        return sub._prior_seeds(asset, seed)
-
-    def _random_seeds(self, asset, models, rcfg, seed: int):
-        """None (refinement draws ``n_seeds`` random seeds itself), or with pairing.reach_random (one
-        hand): ``seed_oversample`` x ``n_seeds`` random seeds (``refine.init_random``, the refine RNG
-        seed), those their own arm reaches first, ``n_seeds`` kept."""
-        if self.bimanual or not self._pairing.reach_random:
-            return None
-        from synmandex_data.grasp.init import random_seeds
-        from synmandex_data.grasp.refine import object_geometry
-
-        obj = object_geometry(asset, rcfg, self.device)
-        drawn = random_seeds(models, asset.mesh, obj, asset.object_id, int(self._pairing.seed_oversample) * int(self.n_seeds),
-                             seed, rcfg.init_random)
-        return self._reach_choice(asset, drawn, seed)
-
-    def _reach_choice(self, asset, drawn: list, seed: int) -> list:
-        """The ``n_seeds`` of ``drawn`` one-hand seeds their own arm reaches first
-        (:func:`synmandex_data.execute.pairs.reachable_seeds`)."""
-        from synmandex_data.execute.pairs import reachable_seeds
-        from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
-
-        with ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device) as executor:
-            seeds, n_ok = reachable_seeds(executor, drawn, int(self.n_seeds), self._pairing.branches, seed)
-        print(f"[generate] {asset.object_id}: {n_ok} of {len(drawn)} drawn seeds reachable by their arm, "
-              f"{min(n_ok, len(seeds))} of the {len(seeds)} kept", flush=True)
-        return seeds
-
-    def _reachable_seeds(self, asset, seed: int):
-        """pairing.reach_seeds (one hand): the oversampled seeds whose own arm reaches them first
-        (:func:`synmandex_data.execute.pairs.reachable_seeds`), ``n_seeds`` kept."""
-        return self._reach_choice(asset, self._oversampled_seeds(asset, self.hands[0], seed), seed)
-
-    def _arm_paired_seeds(self, asset, seed: int):
-        """pairing.seeds=arm_aware: ``seed_oversample`` x ``n_seeds`` one-hand prior seeds per side (left
-        RNG seed ``seed``, right ``seed + 1``, as :func:`paired_samples`), retargeted (and seed-filtered,
-        all kept) per side, then ``n_seeds`` two-hand seeds paired where both arms reach
-        (:func:`synmandex_data.execute.pairs.pair_seeds`)."""
-        from synmandex_data.execute.pairs import pair_seeds
-        from synmandex_data.execute.stage import ExecuteConfig, ObjectExecutor
-
-        per_side = [self._oversampled_seeds(asset, next(h for h in self.hands if h.split("_")[-1] == side), seed + k)
-                    for k, side in enumerate(("left", "right"))]
-        with ObjectExecutor(asset, ExecuteConfig.from_dict(self.execute), device=self.device) as executor:
-            seeds, n_fit = pair_seeds(executor, per_side[0], per_side[1], int(self.n_seeds), self._pairing, seed)
-        print(f"[generate] {asset.object_id}: {n_fit} of {len(seeds)} seed pairs arm-compatible "
-              f"(from {len(per_side[0])} left / {len(per_side[1])} right seeds)", flush=True)
-        return seeds
-
-
-def paired_samples(prior, asset, base: dict, seed: int) -> list:
-    """Bimanual seeds from a one-hand prior: ``n`` left and ``n`` right samples (independent draws,
-    the same object code), the i-th left and i-th right forming pair ``i``. The prior models one
-    hand at a time, so a pair's hands do not know each other; refinement's inter-hand term
-    separates them."""
-    from dataclasses import replace
-
-    from synmandex_data.human_prior.commands import SampleConfig, sample_object
-
-    left = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": "left"}), seed)
-    right = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": "right"}), seed + 1)
-    return [replace(r, pair_id=i) for i, (a, b) in enumerate(zip(left, right)) for r in (a, b)]
+        """The taxonomy source's seeds of this job (:meth:`SeedChoice.taxonomy_seeds`); kept for
+        :mod:`synmandex_data.tasks.evaluate`, which calls it."""
+        return self.seed_choice().taxonomy_seeds(asset, seed)
 
 
 def execute_paired(asset, left: list[RefinedGrasp], right: list[RefinedGrasp], cfg, pcfg, *, object_dir,
