@@ -169,3 +169,31 @@ def test_train_prior_in_the_table_frame_and_sample_in_the_object_frame(tmp_path,
     }))
     scores = json.loads(capsys.readouterr().out)
     assert scores["n_objects"]["value"] == 1.0 and scores["reference"]["wrist_w1_mm"] < 1e-6
+
+
+def test_sample_temperature_reaches_the_sampler() -> None:
+    """SampleConfig.temperature is what the sampler uses: 1.0 equals the default config's draw with the
+    same generator, 0 gives the same vectors for any generator (noise-free), for DDIM and DDPM."""
+    import trimesh
+
+    from synmandex_data.human_prior.bps import BPSEncoder
+    from synmandex_data.human_prior.commands import HumanPrior, SampleConfig, _sample_turned
+    from synmandex_data.human_prior.diffusion import DiffusionConfig, PreGraspDiffusion, labels_for
+
+    torch.manual_seed(0)
+    model = PreGraspDiffusion(DiffusionConfig(bps_dim=32, hidden=32, n_blocks=1, cond_dim=16, timesteps=10)).eval()
+    prior = HumanPrior(model, BPSEncoder(n_points=32, radius=0.2, cache=False))
+
+    class Asset:
+        object_id, mesh = "box", trimesh.creation.box(extents=[0.12, 0.05, 0.03])
+
+    lab = np.repeat(labels_for("right", "power_wrap", "single")[None], 4, 0)
+    assert SampleConfig().temperature == 1.0
+    for steps in (4, 0):
+        def draw(seed, **kw):
+            cfg = SampleConfig(n=4, ddim_steps=steps, **kw)
+            return _sample_turned(prior, Asset(), np.eye(3), lab, cfg, torch.Generator().manual_seed(seed))
+
+        np.testing.assert_array_equal(draw(5, temperature=1.0), draw(5))
+        np.testing.assert_allclose(draw(5, temperature=0.0), draw(6, temperature=0.0), atol=1e-6)
+        assert np.abs(draw(5) - draw(6)).max() > 1e-3  # at 1 the generator matters
