@@ -30,7 +30,8 @@ init_random: {distance_min: 0.02, distance_max: 0.05, jitter_deg: 20.0, joint_no
 # (orientation kept) along the palm normal (slide: normal) or toward the nearest surface sample
 # (slide: nearest) to a clear palm stand-off in [distance_min, distance_max] m. Random seeds never pass here.
 # init_seeds.reg: Eq. 4's w_r ||q - q_init||^2 weight while given seeds refine (null: energy.weights.reg),
-# applied with or without `enabled`.
+# applied with or without `enabled`. Prior row, 8 objects, n_contacts 5 (baseline 64.5 % FC / G1 0.0471):
+# reg 2 -> 60.9 / 0.0456, reg 10 -> 55.5 / 0.0387 (joints held near the human's: dq 0.33 -> 0.22 rad), so null.
 init_seeds: {enabled: false, open: 1.0, slide: normal, distance_min: 0.02, distance_max: 0.05, clearance: 0.0,
              max_shift: 0.08, shift_samples: 65, reg: null}
 energy:
@@ -47,11 +48,18 @@ energy:
 # proposals: contact sets tried per seed at each resampling (the best of them and the current set
 # is kept). On 40 train objects x 60 seeds: FC 55.5 % (1) -> 58.3 % (4) / 58.9 % (8) / 58.0 % (16),
 # contact 97.0 -> 97.8 %; 4 costs ~3 % of the throughput (within run-to-run noise).
-# contact_init: the first contact set, random or nearest (the pads the seed brings nearest the surface);
-# keep_regions: proposals only swap pads within the chosen regions; seeded: overrides of these keys for
-# given (retargeted human) seeds, never applied to random seeds (grasp/optimizer.py OptimizerConfig).
+# n_contacts 6 (the thumb + every other region, a random pad of each) instead of 5, held-out XHand, 32
+# candidates/object (benchmarks/seed_quality.py, docs/refine_heldout_summary.md "Seed-aware refinement"):
+# FC % / G1, random -> prior rows: 8 objects 62.5 / 0.0514, 64.5 / 0.0471 -> 65.2 / 0.0609, 66.8 / 0.0546;
+# 16 objects 52.9 / 0.0369, 48.6 / 0.0309 -> 54.3 / 0.0438, 53.7 / 0.0406; bimanual 8 objects 80.5 / 0.1078,
+# 84.4 / 0.0998 -> 84.8 / 0.1232, 87.9 / 0.1114 (penetration +0.02-0.08 mm).
+# contact_init: the first contact set, random, nearest (the pads the seed brings nearest the surface) or
+# regions (the nearest regions, random pads); keep_regions: proposals only swap pads within the chosen
+# regions; seeded: overrides of optimizer keys for given (retargeted human) seeds, never applied to random
+# seeds (grasp/optimizer.py OptimizerConfig). For the prior row (8 objects, n_contacts 5; baseline 64.5 % /
+# G1 0.0471): seeded.contact_init=nearest 50.4 / 0.0312, regions 59.4 / 0.0429, so both stay off.
 optimizer: {steps: 300, lr_pos: 0.002, lr_rot: 0.01, lr_joint: 0.03, lr_final_frac: 0.05, collision_start: 0.1,
-            ramp_frac: 0.3, n_contacts: 5, resample_every: 10, resample_until: 0.6, patience: 25, tol: 0.001,
+            ramp_frac: 0.3, n_contacts: 6, resample_every: 10, resample_until: 0.6, patience: 25, tol: 0.001,
             close_frac: 0.3, close_weight: 100.0, seed: 0, proposals: 4, contact_init: random, keep_regions: false,
             seeded: {contact_init: random, keep_regions: false}}
 metrics: {mu: 0.5, n_edges: 8, contact_threshold: 0.005, min_regions: 3, exact_band: 0.003, workers: 1}

@@ -10,7 +10,8 @@ n: 32                   # candidates per object refinement gets (refine init=see
 seed_oversample: 4      # records written = n x this: retarget's seed_filter (retarget.yaml) orders the robot
                         #   seeds passing first, refine reads the first n (1: exactly n records, no headroom)
 ddim_steps: 20          # 0 = full ancestral DDPM
-temperature: 1.0        # scale of the sampler's noise (start + injected): 1 = the model's distribution, 0 = noise-free
+temperature: 1.0        # scale of the sampler's noise (start + injected): 1 = the model's distribution, 0 = noise-free;
+                        #   0.5 on 8 held-out objects (seed_quality, refine n_contacts 5): FC 64.5 -> 64.5 %, G1 0.0471 -> 0.0436
 side: null              # null = any; or left / right
 grasp_type: null
 hand_role: null

@@ -55,7 +55,7 @@ class OptimizerConfig:
     lr_final_frac: float = 0.05
     collision_start: float = 0.1
     ramp_frac: float = 0.3
-    n_contacts: int = 5
+    n_contacts: int = 6  # thumb + every other region (configs/data/refine.yaml: measured against 5)
     close_frac: float = 0.3
     close_weight: float = 100.0
     resample_every: int = 10

@@ -221,7 +221,7 @@ def test_contact_init_nearest_starts_from_the_nearest_set(setup, monkeypatch):
     base = {**CFG, "steps": 6, "resample_every": 0}
     near = GraspOptimizer({"right": model}, obj, EnergyWeights(),
                           OptimizerConfig(**base, contact_init="nearest")).run({"right": (root, q)})
-    assert torch.equal(near.contacts["right"], nearest_contacts(model, obj, root, q, 5))
+    assert torch.equal(near.contacts["right"], nearest_contacts(model, obj, root, q, OptimizerConfig().n_contacts))
     rand = GraspOptimizer({"right": model}, obj, EnergyWeights(), OptimizerConfig(**base)).run({"right": (root, q)})
     assert not torch.equal(rand.contacts["right"], near.contacts["right"])
 
