@@ -190,7 +190,7 @@ class PlacementEngine:
     def run(self, b: CandidateBatch) -> list[dict | None]:
         """Place, close and back off every candidate; returns per candidate a result dict or None
         (``b.reason`` says why)."""
-        cfg, geom, gr = self.cfg, self.geom, self.grasp_of(b)
+        cfg, geom, gr = self.cfg, self.geom, b.grasp
         C = len(b.g)
         if C == 0:
             return []
@@ -317,7 +317,3 @@ class PlacementEngine:
                 min_clearance_pre=float(clr_p[c].min()), backoff=backoff, approach_alpha=float(alpha[c]),
             ))
         return out
-
-    @staticmethod
-    def grasp_of(b: CandidateBatch) -> GraspType:
-        return b.grasp

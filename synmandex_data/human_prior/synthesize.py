@@ -90,7 +90,6 @@ def synthesize_object_with_stats(asset: Any, cfg: Any | None = None, rng: np.ran
                              "extents": [round(float(e), 4) for e in geom.extents],
                              "grasp_types": types, "roles": roles, "candidates": {}, "accepted": {}, "rejected": {}}
     records: list[HumanPreGrasp] = []
-    accepted: list[tuple[np.ndarray, float]] = []
 
     def reject(key: str, reason: str) -> None:
         stats["rejected"].setdefault(key, Counter())[reason] += 1
@@ -115,7 +114,6 @@ def synthesize_object_with_stats(asset: Any, cfg: Any | None = None, rng: np.ran
                     reject(name, b.reason[c])
                 elif n_ok < cfg.singles_per_type:
                     records.append(_record(geom, b, c, res, "left" if b.left[c] else "right"))
-                    accepted.append((res["kp_contact"], name))
                     n_ok += 1
         stats["accepted"][name] = n_ok
 
