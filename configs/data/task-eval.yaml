@@ -34,6 +34,15 @@ two_hand: [paired, joint] # two-hand keyframe sources, in order: paired from one
 #   possession_simulate: the floating-hand check of the holder's EXECUTED grasp (palm pose + joints after the
 #     lift) (off: stable 7 of 15 succeeded, unstable 8 of 36). Figures: docs/tasks_summary.md section 7.
 holder_check: {mode: enforce, static: false, simulate: false, possession: true, possession_simulate: false, stability: {}}
+# the two-hand (joint) keyframes' refinement: refine.yaml plus the per-hand closure term of grasp/energies.py
+# (force_closure_hand: each hand's OWN force-closure energy on its chosen contacts, summed over both hands; refine.yaml
+# keeps 0: closure on the union of both hands' contacts only). One-hand grasps never use it. Measured 0 -> 100 on the
+# 24 held-out objects x 2 trials x 3 seeds (docs/tasks_summary.md section 8): in-grasp E2E 5.0 -> 14.2 % (6 -> 16 of
+# 119 / 113, Fisher p = 0.02), handover r2l valid keyframes 17.6 -> 29.2 % (p = 0.04), E2E 11.8 -> 15.0 %; but handover
+# l2r E2E 15.8 -> 10.8 % (19 -> 12, p = 0.3); joint grasps admitted 74.8 -> 59.7 %.
+refine:
+  energy:
+    weights: {force_closure_hand: 100.0}
 prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 0.2, seed: 0}, ddim_steps: 20}
 execute:
   object_xy: [0.0, 0.0]

@@ -1,0 +1,32 @@
+"""The task configs' refinement of two-hand keyframes: the per-hand closure weight
+(``energy.weights.force_closure_hand``, grasp/energies.py) is on (100) in task-eval / task-generate,
+reaches the refine config of a two-hand refinement, and leaves every other refine weight as refine.yaml has it."""
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+from omegaconf import OmegaConf
+
+from synmandex_data.cli import load_config
+from synmandex_data.grasp.refine import RefineConfig
+
+BOTH = ["xhand_left", "xhand_right"]
+
+
+def _weights(name: str, overrides: list[str]) -> dict[str, float]:
+    refine = OmegaConf.to_container(load_config(name, overrides), resolve=True)["refine"]
+    return dataclasses.asdict(RefineConfig.from_dict({**refine, "hands": BOTH, "n_seeds": 4}).weights)
+
+
+@pytest.mark.parametrize("name", ["task-eval", "task-generate"])
+def test_per_hand_closure_weight_is_a_task_config_key(name):
+    plain = dataclasses.asdict(RefineConfig.from_dict(
+        OmegaConf.to_container(load_config("refine", []), resolve=True)).weights)
+    assert plain["force_closure_hand"] == 0.0  # refine.yaml: union closure only
+    on = _weights(name, [])
+    assert on["force_closure_hand"] == 100.0  # the measured choice (docs/tasks_summary.md section 8)
+    assert {k: v for k, v in on.items() if k != "force_closure_hand"} == \
+        {k: v for k, v in plain.items() if k != "force_closure_hand"}
+    off = _weights(name, ["refine.energy.weights.force_closure_hand=0"])  # no '+': the key exists
+    assert off == plain
