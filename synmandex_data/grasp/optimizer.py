@@ -226,7 +226,11 @@ class GraspOptimizer:
         return grasp_energy(self.obj, hands, w, self.options)
 
     def _contact_score(self, terms, w: EnergyWeights) -> torch.Tensor:
-        return w.contact * terms["contact"] + w.align * terms["align"] + w.force_closure * terms["force_closure"]
+        score = w.contact * terms["contact"] + w.align * terms["align"] + w.force_closure * terms["force_closure"]
+        if w.force_closure_hand != 0.0 and "force_closure_hand" in terms:
+            # the per-hand pull must steer contact switching too, or resampling undoes it
+            score = score + w.force_closure_hand * terms["force_closure_hand"]
+        return score
 
     def _contact_scores(self, vars_, contact_sets: list[dict[str, torch.Tensor]], w: EnergyWeights):
         """:meth:`_contact_score` (B,) of each contact set at the current variables, without grad:
@@ -241,7 +245,8 @@ class GraspOptimizer:
                 g = self.models[s].geometry(self._root(v), v["q"])
                 g = {k: t.repeat(n, *([1] * (t.ndim - 1))) for k, t in g.items() if k in ("pads", "pad_normals")}
                 hands.append((self.models[s], g, torch.cat([c[s] for c in contact_sets])))
-            score = self._contact_score(contact_terms(self.obj, hands, self.options), w)
+            terms = contact_terms(self.obj, hands, self.options, per_hand=w.force_closure_hand != 0.0)
+            score = self._contact_score(terms, w)
             return list(score.view(n, -1))
 
     def _resample(self, vars_, init, contacts, w, gen):

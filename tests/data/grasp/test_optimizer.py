@@ -116,10 +116,13 @@ def test_bimanual_optimizes_both_hands_and_separates_them(setup):
 def test_resample_score_equals_full_energy_contact_score(setup):
     # _resample scores contact sets without the collision terms; the score must be that of the
     # full grasp_energy terms, bitwise, for one hand and for two.
+    # With the per-hand force-closure term on, both must include it (two hands).
     mesh, obj, right, root, q = setup
     left = HandModel(load_builtin("xhand_left"))
-    for models in ({"right": right}, {"left": left, "right": right}):
-        opt = GraspOptimizer(models, obj, EnergyWeights(), OptimizerConfig(**CFG))
+    per_hand = EnergyWeights.from_dict({"force_closure_hand": 100.0})
+    for models, weights in (({"right": right}, EnergyWeights()), ({"left": left, "right": right}, EnergyWeights()),
+                            ({"left": left, "right": right}, per_hand)):
+        opt = GraspOptimizer(models, obj, weights, OptimizerConfig(**CFG))
         init = {s: (root, q) for s in models}
         vars_ = opt._variables(init)
         gen = torch.Generator().manual_seed(0)
@@ -131,6 +134,9 @@ def test_resample_score_equals_full_energy_contact_score(setup):
             full = [opt._contact_score(opt._energy(vars_, init, c, w)[1], w) for c in sets]
         assert all(torch.equal(a, b) for a, b in zip(fast, full))
         assert not torch.equal(full[0], full[1])
+        if weights is per_hand:
+            unweighted = opt._contact_scores(vars_, sets, EnergyWeights())
+            assert all(bool((a > b).any()) for a, b in zip(fast, unweighted))
 
 
 def test_resample_keeps_the_best_of_several_proposals(setup):
