@@ -7,11 +7,13 @@ import trimesh
 SPHERE_RADIUS = 0.04  # m, the sphere object of the refinement and seed-filter tests
 
 
-@pytest.fixture(autouse=True)
+@pytest.fixture(autouse=True, scope="package")
 def _one_torch_thread():
     # The tests' batched kernels (IK, sphere checks, FK, refinement, the prior) are small: on a shared
-    # 2-core CPU torch's intra-op pool spin-waits and runs them 5-15x slower than one thread does.
-    # The caller's setting is restored afterwards.
+    # 2-core CPU torch's intra-op pool spin-waits and runs them 5-15x slower than one thread does
+    # (a module fixture that trained the toy prior with 2 threads at load 5 took 18 CPU-minutes).
+    # Package scope, so module- and session-scoped fixtures below tests/data run under it too; the
+    # caller's setting is restored after the last test of tests/data.
     before = torch.get_num_threads()
     torch.set_num_threads(1)
     yield
