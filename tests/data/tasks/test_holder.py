@@ -64,13 +64,20 @@ def test_verdict_judges_the_named_hand_only(refined):
 
 
 def test_a_hand_alone_never_closes_more_than_both_hands_together(refined):
-    """The union of both hands' cone wrenches contains each hand's: Q1(one hand) <= Q1(both), and a joint
-    keyframe admitted on both hands can still fail for one of them."""
+    """The union of both hands' cone wrenches contains each hand's: a hand alone in force closure
+    (Q1 > 0, the origin's distance to its hull) has Q1 <= Q1(both). Outside force closure Q1 is not
+    a distance (0 for sets spanning < 6-D, the most violated facet plane otherwise), so no order
+    holds there. A joint keyframe admitted on both hands can still fail for one of them."""
     asset, refine, g = refined
     check = HolderCheck(asset, refine, HolderCheckConfig(static=True))
     left, right = check.hand_metrics(g["both"], "left"), check.hand_metrics(g["both"], "right")
+    closing_alone = 0
     for joint, ml, mr in zip(g["both"], left, right):
-        assert max(ml.q1, mr.q1) <= joint.metrics.q1 + 1e-4
+        for m in (ml, mr):
+            if m.q1 > 0.0:
+                closing_alone += 1
+                assert m.q1 <= joint.metrics.q1 + 1e-4
+    assert closing_alone > 0  # the order was checked at least once
     assert all(np.isfinite(m.q1) for m in left + right)
 
 
