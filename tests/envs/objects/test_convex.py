@@ -1,13 +1,12 @@
 """CoACD convex decomposition: convex parts that cover the mesh, cached on disk by content."""
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 import trimesh
 
 from synmandex_envs.objects import cache_dir, convex_decomposition
+from synmandex_envs.objects import convex as convex_module
 from synmandex_envs.objects.convex import decomposition_key, load_parts
 
 
@@ -39,11 +38,9 @@ def test_key_depends_on_mesh_and_parameters():
 
 
 @pytest.mark.slow
-def test_parts_are_convex_cover_the_mesh_and_are_cached(_objects_cache_dir):
+def test_parts_are_convex_cover_the_mesh_and_are_cached(_objects_cache_dir, monkeypatch):
     mesh = _l_shape()
-    t0 = time.perf_counter()
     paths = convex_decomposition(mesh)
-    first = time.perf_counter() - t0
     assert len(paths) >= 2  # an L is not convex: one hull would fill the corner
     assert all(p.is_file() and str(p).startswith(str(_objects_cache_dir)) for p in paths)
     parts = load_parts(paths)
@@ -64,13 +61,17 @@ def test_parts_are_convex_cover_the_mesh_and_are_cached(_objects_cache_dir):
     corner = np.array([[-0.03, 0.04, 0.0]])
     assert not mesh.contains(corner)[0]
     assert not any(p.contains(corner)[0] for p in parts)
-    # second call: served from the cache, same files untouched, no temporary folders left
+    # second call: served from the cache (CoACD is not run again), same files untouched, no
+    # temporary folders left
     mtimes = [p.stat().st_mtime_ns for p in paths]
-    t0 = time.perf_counter()
+
+    def _no_second_run(*_args, **_kwargs):
+        raise AssertionError("CoACD ran again for a cached mesh")
+
+    monkeypatch.setattr(convex_module, "_run_coacd", _no_second_run)
     again = convex_decomposition(mesh.copy())
     assert again == paths
     assert [p.stat().st_mtime_ns for p in again] == mtimes
-    assert time.perf_counter() - t0 < max(0.2, first / 5)
     assert not [p for p in (cache_dir() / "convex").iterdir() if p.name.startswith(".")]
 
 
