@@ -203,7 +203,13 @@ class ObjectTrials:
         from synmandex_envs.tasks import Possession, SimulationError
 
         env = self.envs.get(protocol.env_id, protocol.env_kwargs)
-        obs, _ = env.reset(seed=int(seed), options={"object_yaw": float(kf.object_yaw)})
+        options = {"object_yaw": float(kf.object_yaw)}
+        if self.record:
+            # A recorded lift must replay in a fresh env (possession_from_episode): a reused scene keeps
+            # PhysX contact state from earlier rollouts, which shifted joints by 1e-5 rad at first contact
+            # and 0.03-0.05 rad by the lift. Rebuilding the scene costs ~0.4 s per recorded trial.
+            options["reconfigure"] = True
+        obs, _ = env.reset(seed=int(seed), options=options)
         u = env.unwrapped
         track = [_obj_pose(u)]
         frames = _new_frames() if self.record else None

@@ -75,12 +75,13 @@ def test_task_generate_records_successful_trials_as_a_lerobot_dataset(tmp_path):
         assert ex["transition_start"] == meta["phase_boundaries"]["hold"] + 16  # after the lift's 16 hold steps
         assert min(bounds.values()) == ex["transition_start"] and max(bounds.values()) < meta["num_frames"]
         assert len(ex["possession"]["qpos"]) == 36
-    # the lift part of a recorded episode, replayed in the Lift env, ends in the recorded possession state
+    # the lift part of every recorded episode, replayed in a fresh Lift env, ends in the recorded
+    # possession state (not only the env's first rollout: recorded lifts rebuild the scene)
     from synmandex_data.dataset import iter_shard_episodes
     from synmandex_data.tasks.possessions import possession_from_episode
 
-    frames, meta = next(iter_shard_episodes(out / "shards" / "mug_000.npz"))
-    state = possession_from_episode(frames, meta, upto=meta.extras["transition_start"])
-    want = meta.extras["possession"]
-    assert state.extras["max_joint_error"] < 1e-3 and np.allclose(state.qpos, want["qpos"], atol=1e-3)
-    assert np.linalg.norm(state.object_pose[:3] - np.asarray(want["object_pose"][:3])) < 2e-3
+    for frames, meta in iter_shard_episodes(out / "shards" / "mug_000.npz"):
+        state = possession_from_episode(frames, meta, upto=meta.extras["transition_start"])
+        want = meta.extras["possession"]
+        assert state.extras["max_joint_error"] < 1e-3 and np.allclose(state.qpos, want["qpos"], atol=1e-3)
+        assert np.linalg.norm(state.object_pose[:3] - np.asarray(want["object_pose"][:3])) < 2e-3
