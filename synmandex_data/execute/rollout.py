@@ -149,7 +149,13 @@ class RolloutRunner:
 
         if plan.actions.ndim != 2 or plan.actions.shape[1] != 36:
             raise RolloutError(f"plan actions must be (T, 36), got {plan.actions.shape}")
-        obs, _ = self.env.reset(seed=int(seed), options={"object_yaw": float(object_yaw), **(reset_options or {})})
+        options = {"object_yaw": float(object_yaw), **(reset_options or {})}
+        if self.record:
+            # A recorded rollout must replay in a fresh env (tasks.possessions): a plain reset of this reused
+            # scene keeps PhysX contact state from earlier rollouts (1e-5 rad at first contact, up to
+            # 0.03-0.05 rad by the lift). Rebuilding the scene costs ~0.4 s per rollout.
+            options.setdefault("reconfigure", True)
+        obs, _ = self.env.reset(seed=int(seed), options=options)
         track = [self._object_pose()]
         frames = {k: [] for k in ("state", "action", "points", "segments", "phase")} if self.record else None
         info = {}
