@@ -15,7 +15,7 @@ OUT="$ROOT/outputs/main"
 "$ROOT/.venv/bin/python" -m synmandex_data generate out_dir="$OUT/generate" "$@"
 cat "$OUT/generate/summary.md"
 "$ROOT/.venv/bin/python" train.py policy=pointnet dataset.root="$OUT/generate/dataset" out_dir="$OUT/train" \
-    train.epochs=2 train.batch_size=16 train.max_steps=300
+    train.epochs=2 train.batch_size=16 train.max_steps=300 train.resume=true  # a rerun continues (generate resumes too)
 "$ROOT/.venv/bin/python" eval.py checkpoint="$OUT/train/checkpoints/last.pt" split=heldout num_objects=2 \
     num_envs=2 strips=1 out_dir="$OUT/eval"
 cat "$OUT/eval/eval.md"
