@@ -145,16 +145,14 @@ class RolloutRunner:
         """Reset (episode ``seed``, object turned by ``object_yaw`` rad) and execute ``plan``."""
         import torch
 
+        from synmandex_envs.tasks.base import replayable_reset_options
         from synmandex_envs.tasks.lift import SimulationError
 
         if plan.actions.ndim != 2 or plan.actions.shape[1] != 36:
             raise RolloutError(f"plan actions must be (T, 36), got {plan.actions.shape}")
         options = {"object_yaw": float(object_yaw), **(reset_options or {})}
-        if self.record:
-            # A recorded rollout must replay in a fresh env (tasks.possessions): a plain reset of this reused
-            # scene keeps PhysX contact state from earlier rollouts (1e-5 rad at first contact, up to
-            # 0.03-0.05 rad by the lift). Rebuilding the scene costs ~0.4 s per rollout.
-            options.setdefault("reconfigure", True)
+        if self.record:  # a recorded rollout must replay in a fresh env (tasks.possessions)
+            options = replayable_reset_options(options)
         obs, _ = self.env.reset(seed=int(seed), options=options)
         track = [self._object_pose()]
         frames = {k: [] for k in ("state", "action", "points", "segments", "phase")} if self.record else None

@@ -200,15 +200,12 @@ class ObjectTrials:
 
     def run_lift(self, protocol: Protocol, kf: Keyframe, plan: ArmHandPlan, seed: int) -> LiftOutcome:
         """Execute ``plan`` from the table in the protocol's env; Eq. 8 (+ two-hand possession)."""
-        from synmandex_envs.tasks import Possession, SimulationError
+        from synmandex_envs.tasks import Possession, SimulationError, replayable_reset_options
 
         env = self.envs.get(protocol.env_id, protocol.env_kwargs)
         options = {"object_yaw": float(kf.object_yaw)}
-        if self.record:
-            # A recorded lift must replay in a fresh env (possession_from_episode): a reused scene keeps
-            # PhysX contact state from earlier rollouts, which shifted joints by 1e-5 rad at first contact
-            # and 0.03-0.05 rad by the lift. Rebuilding the scene costs ~0.4 s per recorded trial.
-            options["reconfigure"] = True
+        if self.record:  # a recorded lift must replay in a fresh env (possession_from_episode)
+            options = replayable_reset_options(options)
         obs, _ = env.reset(seed=int(seed), options=options)
         u = env.unwrapped
         track = [_obj_pose(u)]

@@ -76,6 +76,15 @@ class SimulationError(RuntimeError):
     """The simulation produced non-finite state."""
 
 
+def replayable_reset_options(options: dict | None = None) -> dict:
+    """``env.reset`` options that rebuild the scene first (ManiSkill's ``reconfigure``; a caller's own
+    ``reconfigure`` wins), so the episode that follows replays exactly in a fresh env. A plain reset
+    of a reused scene keeps PhysX contact state from earlier episodes: replays of recorded lifts
+    departed 1e-5 rad at the first finger contact and 0.01-0.1 rad by the lift. The rebuild costs
+    ~0.4 s (Lift env, 2-core CPU)."""
+    return {"reconfigure": True, **(options or {})}
+
+
 class ObjectTableEnv(TaskPointClouds, BaseEnv):
     """Base of the SynManDex tasks (see the module docstring). Subclasses implement
     :meth:`_evaluate_task` and may add actors (:meth:`_load_task_scene`), per-episode state

@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 import synmandex_envs  # noqa: F401  (registers the envs)
 from mani_skill.utils.registration import REGISTERED_ENVS
 from synmandex_envs.tasks import Possession, TaskEnvError, load_possession, save_possession
-from synmandex_envs.tasks.base import ObjectTableEnv
+from synmandex_envs.tasks.base import ObjectTableEnv, replayable_reset_options
 from synmandex_envs.tasks.contact import StepStreak
 from synmandex_envs.tasks.pick_place import footprint_radius
 from synmandex_envs.tasks.scene_objects import bin_boxes, others_for_seed, pose_in_frame, quat_angle
@@ -38,6 +38,12 @@ def _state(**kw) -> dict:
     d = {"qpos": np.linspace(-0.1, 0.1, 36), "object_pose": [0.1, 0.0, 0.2, 1.0, 0.0, 0.0, 0.0]}
     d.update(kw)
     return d
+
+
+def test_replayable_reset_rebuilds_the_scene_and_keeps_the_callers_options():
+    assert replayable_reset_options() == {"reconfigure": True}
+    assert replayable_reset_options({"object_yaw": 0.5}) == {"reconfigure": True, "object_yaw": 0.5}
+    assert replayable_reset_options({"reconfigure": False})["reconfigure"] is False  # the caller's choice wins
 
 
 def test_possession_round_trips_through_a_keyframe_file(tmp_path):
