@@ -36,9 +36,10 @@ import numpy as np
 
 from synmandex_data.dataset import read_episode_meta, read_frames
 from synmandex_data.dataset import schema as S
+from synmandex_envs.robots.spec import CONTACT_REGIONS
 
 
-REGIONS = ("thumb", "index", "middle", "ring", "pinky", "palm")  # descriptors' contact-region order
+REGIONS = CONTACT_REGIONS  # the hand specs' contact-region order (HandBatch.pad_regions indexes it)
 PALM = REGIONS.index("palm")
 TOUCH_M = 0.005  # a region touches when its nearest pad is within this of the surface (m)
 MeshFor = Callable[[str], Any]  # object id -> trimesh.Trimesh in the object frame
