@@ -228,19 +228,19 @@ def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device
     object_id = asset.object_id
     obj = object_geometry(asset, cfg, device)
     rng_seed = object_seed(cfg.seed, object_id) if rng_seed is None else int(rng_seed)
-    given = seeds is not None if prepare is None else bool(prepare)
+    prepared = seeds is not None if prepare is None else bool(prepare)
     if seeds is None:
         if cfg.init != "random":
             raise RefineError(f"{object_id}: init={cfg.init!r} needs seeds (see load_seeds)")
         seeds = random_seeds(models, asset.mesh, obj, object_id, int(cfg.n_seeds), rng_seed, cfg.init_random)
     init = seeds_to_tensors(seeds, models)
-    if given:  # retargeted human pre-grasps: opened and set at a stand-off (cfg.init_seeds)
+    if prepared:  # retargeted human pre-grasps: opened and set at a stand-off (cfg.init_seeds)
         init = prepare_seeds(init, models, obj, cfg.init_seeds)
-    # Given seeds refine with the optimizer's ``seeded`` overrides (e.g. the contact set they bring)
+    # Prepared seeds refine with the optimizer's ``seeded`` overrides (e.g. the contact set they bring)
     # and their own pull toward the seed (init_seeds.reg).
-    ocfg = replace(cfg.optimizer.for_seeds() if given else cfg.optimizer, seed=rng_seed)
+    ocfg = replace(cfg.optimizer.for_seeds() if prepared else cfg.optimizer, seed=rng_seed)
     weights = cfg.weights
-    if given and cfg.init_seeds.reg is not None:
+    if prepared and cfg.init_seeds.reg is not None:
         weights = replace(weights, reg=float(cfg.init_seeds.reg))
     opt = GraspOptimizer(models, obj, weights, ocfg, cfg.options)
     res = opt.run(init)
