@@ -91,7 +91,7 @@ class GenerateJob:
             (left, right), timings = self._side_grasps(asset, seed)
             episodes, rows, ex_t = execute_paired(asset, left, right, ecfg, self._pairing, **kw)
         else:
-            grasps, timings = self._grasps(asset, seed)
+            grasps, timings = self.refined_grasps(asset, seed)
             episodes, rows, ex_t = execute_object(asset, grasps, ecfg, **kw)
         timings.update(ex_t)
         rejected = [r for r in rows if r.get("failure")]
@@ -101,8 +101,9 @@ class GenerateJob:
                     [_rejected_row(r) for r in rejected], extra)
         return {"episodes": len(episodes), "candidates": len(rows), "timings": timings}
 
-    def _grasps(self, asset, seed: int) -> tuple[list[RefinedGrasp], dict]:
-        """Seeds by source, then refinement (or, for retarget_only, scoring the seeds as they are)."""
+    def refined_grasps(self, asset, seed: int) -> tuple[list[RefinedGrasp], dict]:
+        """Seeds by source, then refinement (or, for retarget_only, scoring the seeds as they are): the
+        grasps and the stage timings (s). Also the grasp source of :mod:`synmandex_data.tasks.evaluate`."""
         from synmandex_data.grasp.refine import RefineConfig, cached_hand_models, refine_object
 
         rcfg = RefineConfig.from_dict({**self._refine_dict(), "hands": list(self.hands), "n_seeds": int(self.n_seeds)})
@@ -140,16 +141,11 @@ class GenerateJob:
         for k, side in enumerate(("left", "right")):
             hand = next(h for h in self.hands if h.split("_")[-1] == side)
             sub = replace(self, hands=[hand], pairing={"arm_seeds": self._pairing.arm_seeds}, pair_side=True)
-            grasps, t = sub._grasps(asset, seed + k)
+            grasps, t = sub.refined_grasps(asset, seed + k)
             out.append(grasps)
             for key, v in t.items():
                 timings[key] = timings.get(key, 0.0) + v
         return (out[0], out[1]), timings
-
-    def _taxonomy_seeds(self, asset, seed: int):
-        """The taxonomy source's seeds of this job (:meth:`SeedChoice.taxonomy_seeds`); kept for
-        :mod:`synmandex_data.tasks.evaluate`, which calls it."""
-        return self.seed_choice().taxonomy_seeds(asset, seed)
 
 
 def execute_paired(asset, left: list[RefinedGrasp], right: list[RefinedGrasp], cfg, pcfg, *, object_dir,

@@ -91,12 +91,12 @@ class TaskEvalJob:
                           n_seeds=self.n_seeds, refine=self.refine, execute=self.execute, prior=self.prior,
                           retarget=self.retarget, device=self.device)
         if not unrefined:
-            return job._grasps(asset, seed)[0]
+            return job.refined_grasps(asset, seed)[0]
         from synmandex_data.grasp.refine import RefineConfig, cached_hand_models
         from synmandex_data.pipeline import score_unrefined
 
         rcfg = RefineConfig.from_dict({**self.refine, "hands": SIDE_HAND[side], "n_seeds": int(self.n_seeds)})
-        seeds = job._taxonomy_seeds(asset, seed)
+        seeds = job.seed_choice().taxonomy_seeds(asset, seed)
         return score_unrefined(asset, cached_hand_models(tuple(rcfg.hands), self.device), rcfg, self.device,
                                seeds) if seeds else []
 
