@@ -19,18 +19,9 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from synmandex_data.human_prior.corpus_config import CorpusError
+from synmandex_envs.robots.transforms import quat_to_matrix_np
 
 __all__ = ["SurfaceGeometry", "surface_geometry", "unit", "perp_basis"]
-
-
-def _quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
-    """(3,3) rotation of a wxyz quaternion (4,) (normalised first)."""
-    w, x, y, z = np.asarray(q, dtype=np.float64) / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
 
 
 def unit(v: np.ndarray) -> np.ndarray:
@@ -77,7 +68,7 @@ class SurfaceGeometry:
             raise CorpusError(f"{getattr(asset, 'object_id', '?')}: asset has no triangle mesh")
         pos, quat = asset.rest_pose
         return cls.from_mesh(mesh, asset.object_id, getattr(asset, "class_name", ""),
-                             _quat_wxyz_to_matrix(quat), np.asarray(pos, dtype=np.float64), n_samples, seed)
+                             quat_to_matrix_np(quat), np.asarray(pos, dtype=np.float64), n_samples, seed)
 
     @classmethod
     def from_mesh(cls, mesh: trimesh.Trimesh, object_id: str = "mesh", class_name: str = "",
