@@ -24,6 +24,6 @@ filter:                       # CorpusFilterConfig
   retarget: []                # overrides of configs/data/retarget.yaml
   keep:                       # KeepRule: kept when all hold
     min_g1: 0.0               # refined Q1 above this (0: force closure, Q1 > 0)
-    max_palm_move: null       # m, palm-centre move from the filtered seed to the refined grasp (null: any)
+    max_palm_move: null       # m, refined palm centre from the retargeted human pose (repair + refinement; null: any)
     seed_filter: true         # the retargeted seed passed retarget.seed_filter (as given or repaired)
   device: cpu

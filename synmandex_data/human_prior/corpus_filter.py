@@ -50,8 +50,9 @@ class CorpusFilterError(ValueError):
 class KeepRule:
     """When a record is kept: its refined grasp has Q1 > ``min_g1`` and the force-closure flag
     (Q1 > 0 is force closure), its seed passed the robot seed filter as given or after repair
-    (``seed_filter``; False ignores it), and refinement moved the palm centre at most
-    ``max_palm_move`` m (None: no limit)."""
+    (``seed_filter``; False ignores it), and the refined palm centre is at most ``max_palm_move`` m
+    from where the retargeted human pose put it (seed-filter repair and refinement together; None:
+    no limit)."""
 
     min_g1: float = 0.0
     max_palm_move: float | None = None
@@ -62,7 +63,8 @@ class KeepRule:
         return cls(**known_fields(cls, d, CorpusFilterError, "filter-corpus keep keys"))
 
     def keeps(self, fc: bool, g1: float, palm_move_m: float, seed_passed: bool) -> bool:
-        """Whether one record's outcome (FC flag, G1 = max(Q1, 0), palm move m, seed filter) is kept."""
+        """Whether one record's outcome (FC flag, G1 = max(Q1, 0), palm move from the human pose m,
+        seed filter passed) is kept."""
         if not fc or g1 <= float(self.min_g1):
             return False
         if self.seed_filter and not seed_passed:
@@ -123,7 +125,8 @@ class RecordOutcome:
     seed filter: ``seed_passed``, ``seed_shift_mm`` (repair applied); refined grasp: ``fc``, ``g1``
     (max(Q1, 0)), ``contact``, ``pen_mm`` (max penetration), ``admitted`` (refine's admission);
     moves from the filtered seed to the refined grasp: ``palm_move_mm`` (palm centre), ``wrist_rot_deg``,
-    ``dq_rad`` (mean |joint change|); ``kept``."""
+    ``dq_rad`` (mean |joint change|), and ``palm_from_human_mm``: the refined palm centre from the
+    retargeted seed's before any repair (what :class:`KeepRule` ``max_palm_move`` bounds); ``kept``."""
 
     index: int
     side: str
@@ -142,6 +145,7 @@ class RecordOutcome:
     palm_move_mm: float = float("nan")
     wrist_rot_deg: float = float("nan")
     dq_rad: float = float("nan")
+    palm_from_human_mm: float = float("nan")
 
 
 def _moves(model, start: tuple[torch.Tensor, torch.Tensor], final: tuple[torch.Tensor, torch.Tensor]
@@ -172,6 +176,7 @@ def _judge_side(asset, records: Sequence, cfg: CorpusFilterConfig, side: str, rn
     seeds = retarget_object(records, retarget_models(rtcfg), rtcfg, rng_seed)  # one seed per record, in order
     if len(seeds) != len(records):
         raise CorpusFilterError(f"{asset.object_id}: {len(records)} {side} records gave {len(seeds)} seeds")
+    human = seeds_to_tensors(list(seeds), models)  # the robot hand at the human pose, before any repair
     if rtcfg.seed_filter.enabled:
         obj = object_geometry(asset, rcfg, device)
         res = filter_retargeted(seeds, (obj, models), rtcfg, None)
@@ -185,13 +190,15 @@ def _judge_side(asset, records: Sequence, cfg: CorpusFilterConfig, side: str, rn
     final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in out.grasps], models)
     start = seeds_to_tensors(list(seeds), models)
     move, rot, dq = _moves(models[side], start[side], final[side])
+    from_human = _moves(models[side], human[side], final[side])[0]
     rows = []
     for i, g in enumerate(out.grasps):
         m = g.metrics
         rows.append({"seed_passed": bool(passed[i]), "seed_shift_mm": float(shift[i]), "fc": bool(m.force_closure),
                      "g1": max(float(m.q1), 0.0), "contact": bool(m.contact_success),
                      "pen_mm": 1e3 * float(m.max_penetration_m), "admitted": bool(g.admitted),
-                     "palm_move_mm": 1e3 * float(move[i]), "wrist_rot_deg": float(rot[i]), "dq_rad": float(dq[i])})
+                     "palm_move_mm": 1e3 * float(move[i]), "wrist_rot_deg": float(rot[i]), "dq_rad": float(dq[i]),
+                     "palm_from_human_mm": 1e3 * float(from_human[i])})
     return rows
 
 
@@ -209,7 +216,7 @@ def record_outcomes(asset, records: Sequence, cfg: CorpusFilterConfig, rng_seed:
             base = dict(index=i, side=r.side, grasp_type=r.grasp_type, hand_role=r.hand_role, pair_id=int(r.pair_id))
             if i in judged:
                 f = judged[i]
-                kept = cfg.keep.keeps(f["fc"], f["g1"], 1e-3 * f["palm_move_mm"], f["seed_passed"])
+                kept = cfg.keep.keeps(f["fc"], f["g1"], 1e-3 * f["palm_from_human_mm"], f["seed_passed"])
                 outcomes[i] = RecordOutcome(**base, tested=True, kept=kept, **f)
             else:  # a pair hand under pairs=keep / drop, or a side without a hand
                 kept = side in cfg.hands and r.pair_id >= 0 and cfg.pairs == "keep"
@@ -278,7 +285,8 @@ def summarize_filter(out_dir: str | Path) -> dict:
                 kept_rows.append(o)
 
     def means(rows: list[dict]) -> dict[str, float]:
-        keys = ("fc", "g1", "contact", "pen_mm", "seed_passed", "palm_move_mm", "wrist_rot_deg", "dq_rad")
+        keys = ("fc", "g1", "contact", "pen_mm", "seed_passed", "seed_shift_mm", "palm_move_mm", "palm_from_human_mm",
+                "wrist_rot_deg", "dq_rad")
         return {k: round(float(np.mean([float(r[k]) for r in rows])), 4) for k in keys} if rows else {}
 
     total = sum(per["side"][1].values())
