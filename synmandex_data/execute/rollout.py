@@ -113,6 +113,29 @@ def classify(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig,
     return (FailureReason.slip if max_lift >= cfg.slip_rise else FailureReason.lift_failed), max_lift
 
 
+def still_track(env, plan: ArmHandPlan, *, seed: int = 0, options: dict | None = None) -> np.ndarray:
+    """The object's world poses (n+1, 7) (p, wxyz) in ``env`` (any SynManDex task env, one sub-env) from
+    ``reset(seed, options)`` with the robot held at ``plan``'s first target for the n steps before the fingers
+    close: the robot-free reference of the disturbance check (:func:`classify` ``reference``).
+
+    The reset rebuilds the scene (:func:`synmandex_envs.tasks.base.replayable_reset_options`), as a recorded
+    rollout's does: a plain reset of a reused env keeps PhysX contact state from its earlier episodes, so the
+    reference (and the verdict) would depend on what the env ran before."""
+    import torch
+
+    from synmandex_envs.tasks.base import replayable_reset_options
+
+    env.reset(seed=int(seed), options=replayable_reset_options(options))
+    u = env.unwrapped
+    pose = lambda: u.obj.pose.raw_pose[0].detach().cpu().numpy().astype(np.float64)
+    hold = torch.as_tensor(plan.actions[:1], dtype=torch.float32)
+    track = [pose()]
+    for _ in range(int(np.sum(plan.phase < Phase.CLOSE))):
+        env.step(hold)
+        track.append(pose())
+    return np.array(track)
+
+
 class RolloutRunner:
     """One Lift env for one object; :meth:`run` executes a plan from a fresh reset.
 
@@ -183,16 +206,8 @@ class RolloutRunner:
     def still_track(self, plan: ArmHandPlan, *, seed: int = 0, object_yaw: float = 0.0,
                     reset_options: dict | None = None) -> np.ndarray:
         """Object world poses (n+1, 7) from the same reset with the robot held at the plan's first target for
-        the n steps before the fingers close (the reference of the disturbance check)."""
-        import torch
-
-        self.env.reset(seed=int(seed), options={"object_yaw": float(object_yaw), **(reset_options or {})})
-        hold = torch.as_tensor(plan.actions[:1], dtype=torch.float32)
-        track = [self._object_pose()]
-        for _ in range(int(np.sum(plan.phase < Phase.CLOSE))):
-            self.env.step(hold)
-            track.append(self._object_pose())
-        return np.array(track)
+        the n steps before the fingers close (the reference of the disturbance check): :func:`still_track`."""
+        return still_track(self.env, plan, seed=seed, options={"object_yaw": float(object_yaw), **(reset_options or {})})
 
     @staticmethod
     def _record(frames: dict, obs: dict, action: np.ndarray, phase: int) -> None:

@@ -28,7 +28,7 @@ from synmandex_data.dataset.schema import Phase
 from synmandex_data.execute.grasp_motion import GraspMotionPlanner
 from synmandex_data.execute.keyframes import Keyframe, make_keyframe
 from synmandex_data.execute.phases import ArmHandPlan, PhaseConfig
-from synmandex_data.execute.rollout import AdmissionConfig, classify, first_disturbance
+from synmandex_data.execute.rollout import AdmissionConfig, classify, first_disturbance, still_track
 from synmandex_data.execute.stage import ExecuteConfig, world_points
 from synmandex_data.records import RefinedGrasp
 
@@ -231,7 +231,7 @@ class ObjectTrials:
         if failure is not None and failure.value == "disturbed_before_grasp":
             # an object that rolls or settles by itself (measured: ball_006 1.3 cm / 11 deg in 60 steps with
             # the robot still) is not disturbed by the approach: measure from its own robot-free track
-            still = self._still_track(env, kf, plan, seed)
+            still = still_track(env, plan, seed=seed, options={"object_yaw": float(kf.object_yaw)})
             failure, max_lift = classify(np.array(track), plan.phase, self.admission, still)
         if failure is not None:
             out = LiftOutcome(kf, False, failure.value, "lift_rollout", max_lift, plan=plan, frames=frames)
@@ -247,20 +247,6 @@ class ObjectTrials:
         if closure is not None:
             out.timings["possession_closure"] = closure
         return out
-
-    def _still_track(self, env, kf: Keyframe, plan: ArmHandPlan, seed: int) -> np.ndarray:
-        """The object's world poses (n+1, 7) from the same reset with the robot held at the plan's first
-        target for the n steps before the fingers close."""
-        from synmandex_data.dataset.schema import Phase
-
-        env.reset(seed=int(seed), options={"object_yaw": float(kf.object_yaw)})
-        u = env.unwrapped
-        hold = torch.as_tensor(plan.actions[:1], dtype=torch.float32)
-        track = [_obj_pose(u)]
-        for _ in range(int(np.sum(plan.phase < Phase.CLOSE))):
-            env.step(hold)
-            track.append(_obj_pose(u))
-        return np.array(track)
 
     def run_transition(self, protocol: Protocol, lift: LiftOutcome, target_xy, seed: int) -> TransitionOutcome:
         """The protocol's scripted transition from ``lift.possession`` in its env; the env's verdict."""

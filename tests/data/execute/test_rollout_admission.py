@@ -70,3 +70,28 @@ def test_runner_does_not_blame_the_robot_for_an_object_that_rolls_by_itself():
         assert out.failure == FailureReason.lift_failed
     finally:
         runner.close()
+
+
+def test_still_reference_track_rebuilds_the_scene_so_it_does_not_depend_on_env_history():
+    """The robot-free reference of the disturbance check starts from a rebuilt scene (replayable reset), like a
+    recorded rollout: a plain reset of a reused env keeps PhysX contact state from earlier episodes. The
+    reference after other episodes in the env equals the one of a fresh env."""
+    from synmandex_data.execute.phases import ArmHandPlan
+    from synmandex_data.execute.rollout import RolloutRunner
+    from synmandex_envs.robots.bimanual import arm_home_pose
+
+    phases = np.array([Phase.APPROACH] * 8 + [Phase.CLOSE] * 2)
+    plan = ArmHandPlan(np.repeat(arm_home_pose()[None], len(phases), 0).astype(np.float32), phases, {})
+    fresh = RolloutRunner("mug_000", record=False)
+    used = RolloutRunner("mug_000", record=False)
+    try:
+        ref = fresh.still_track(plan, object_yaw=0.3)
+        assert ref.shape == (9, 7)
+        used.run(plan, object_yaw=1.2)  # an earlier episode in this env
+        scene, obj = used.unwrapped.scene, used.unwrapped.obj
+        again = used.still_track(plan, object_yaw=0.3)
+        assert used.unwrapped.scene is not scene and used.unwrapped.obj is not obj  # rebuilt, not a plain reset
+        np.testing.assert_allclose(again, ref, atol=1e-9)
+    finally:
+        fresh.close()
+        used.close()
