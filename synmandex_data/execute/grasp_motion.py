@@ -26,7 +26,7 @@ from synmandex_data.records import FailureReason
 
 from .cartesian import straight_move
 from .keyframes import Keyframe
-from .phases import ArmHandPlan, PhaseConfig, build_plan, hand_slices
+from .phases import ArmHandPlan, PhaseConfig, build_plan, hand_slices, inward_rows
 
 
 @dataclass
@@ -47,32 +47,64 @@ class GraspMotionPlanner:
     def plan(self, kf: Keyframe, q_grasp: np.ndarray, points: np.ndarray
              ) -> tuple[ArmHandPlan | None, FailureReason | None, str]:
         """(plan, failure, stage) for the IK solution ``q_grasp`` (36,) of keyframe ``kf``; stage is
-        ``"pregrasp_or_lift_ik"`` or ``"approach_plan"`` on failure, ``"plan"`` otherwise."""
+        ``"pregrasp_or_lift_ik"``, ``"inward_plan"`` (every inward move closer to the object than
+        ``phases.inward_hand_clearance``) or ``"approach_plan"`` on failure, ``"plan"`` otherwise."""
+        cfg = self.phase_cfg
         sides = list(kf.hands)
         q_grasp = np.asarray(q_grasp, dtype=np.float64)
-        pre = q_grasp.copy()
-        f = self.phase_cfg.pregrasp_open_fraction
-        for s in sides:
-            pre[hand_slices(s)[1]] = (1 - f) * np.asarray(kf.hands[s].joints) + f * self.open_hands[s]
-        up = straight_move(q_grasp, {s: kf.hands[s].raised(self.phase_cfg.lift_height) for s in sides},
-                           device=self.device)
+        up = straight_move(q_grasp, {s: kf.hands[s].raised(cfg.lift_height) for s in sides}, device=self.device)
         if max(up.pos_err.values()) > self.ik_cfg.reject_wrist_pos:
             return None, FailureReason.ik_unreachable, "pregrasp_or_lift_ik"
         failure = (FailureReason.ik_unreachable, "pregrasp_or_lift_ik")
-        for offset in self.phase_cfg.pregrasp_offsets():
-            back = straight_move(pre, {s: kf.hands[s].backed_off(offset) for s in sides}, device=self.device)
-            if max(back.pos_err.values()) > self.ik_cfg.reject_wrist_pos:
+        for offset in cfg.pregrasp_offsets():
+            back = self.inward_start(kf, q_grasp, offset, points)
+            if back is None:
                 continue
-            approach = self.approach(back.q, sides, points)
+            q_back, opening, clearance = back
+            if cfg.inward_hand_clearance is not None and clearance < cfg.inward_hand_clearance:
+                failure = (FailureReason.arm_collision, "inward_plan")
+                continue
+            approach = self.approach(q_back, sides, points)
             if approach is None:
                 failure = (FailureReason.arm_collision, "approach_plan")
                 continue
-            plan = build_plan(home=self.home, approach_path=approach, pregrasp=back.q, grasp=q_grasp, lift=up.q,
-                              sides=sides, open_hands=self.open_hands, limits=self.limits, cfg=self.phase_cfg,
-                              pregrasp_steps=self.phase_cfg.pregrasp_steps_for(offset))
+            plan = build_plan(home=self.home, approach_path=approach, pregrasp=q_back, grasp=q_grasp, lift=up.q,
+                              sides=sides, open_hands=self.open_hands, limits=self.limits, cfg=cfg,
+                              pregrasp_steps=cfg.pregrasp_steps_for(offset))
             plan.waypoints["pregrasp_offset"] = np.array([offset])
+            plan.waypoints["pregrasp_open_fraction"] = np.array([opening])
+            plan.waypoints["inward_hand_clearance"] = np.array([clearance])
             return plan, None, "plan"
         return None, failure[0], failure[1]
+
+    def inward_start(self, kf: Keyframe, q_grasp: np.ndarray, offset: float, points: np.ndarray
+                     ) -> tuple[np.ndarray, float, float] | None:
+        """(pre-grasp configuration (36,), finger opening, least hand clearance m of its inward move) for a
+        back-off of ``offset`` m: the hands ``offset`` back along their approach by a straight wrist move, the
+        fingers at each opening of ``phases.open_fractions()`` (of the way from the grasp to the open hand);
+        with several openings, or with ``phases.inward_hand_clearance`` set, the one whose commanded inward
+        move keeps the moving hands' spheres farthest from the object points (world, m), first on ties;
+        without either the clearance is not computed (inf). None when no back-off is reachable."""
+        from .planner import hand_object_clearance
+
+        cfg = self.phase_cfg
+        sides = list(kf.hands)
+        measure = cfg.inward_hand_clearance is not None or len(cfg.open_fractions()) > 1
+        best = None
+        for f in cfg.open_fractions():
+            pre = q_grasp.copy()
+            for s in sides:
+                pre[hand_slices(s)[1]] = (1 - f) * np.asarray(kf.hands[s].joints) + f * self.open_hands[s]
+            back = straight_move(pre, {s: kf.hands[s].backed_off(offset) for s in sides}, device=self.device)
+            if max(back.pos_err.values()) > self.ik_cfg.reject_wrist_pos:
+                continue
+            clearance = np.inf
+            if measure:
+                rows = inward_rows(back.q, q_grasp, sides, cfg.pregrasp_steps_for(offset))
+                clearance = float(hand_object_clearance(self.collision, rows, points, sides).min())
+            if best is None or clearance > best[2]:
+                best = (back.q, float(f), clearance)
+        return best
 
     def approach(self, q_pre: np.ndarray, sides: list[str], points: np.ndarray) -> np.ndarray | None:
         """Retimed home -> ``q_pre`` targets (T, 36) at ``dt``: arms planned, hands interpolated from

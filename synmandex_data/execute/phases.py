@@ -52,6 +52,22 @@ class PhaseConfig:
     """m: when the approach to the ``pregrasp_offset`` pose cannot be planned, retry farther back in
     ``pregrasp_offset_step`` increments up to this (None: no retries)"""
     pregrasp_offset_step: float = 0.03
+    pregrasp_open_fractions: list[float] | None = None
+    """further pre-grasp finger openings (each in [0, 1], like ``pregrasp_open_fraction``) tried per keyframe:
+    the one whose inward move keeps the moving hands' spheres farthest from the object is used (None: only
+    ``pregrasp_open_fraction``)"""
+    inward_hand_clearance: float | None = None
+    """m: least clearance of the moving hands' spheres from the object points along the commanded inward move
+    (back-off pose -> grasp wrist pose, fingers at the pre-grasp opening); a keyframe below it at every opening
+    is not executed (None: no check, the generator's default)"""
+
+    def open_fractions(self) -> list[float]:
+        """The pre-grasp finger openings to try, ``pregrasp_open_fraction`` first, no repeats."""
+        out = [float(self.pregrasp_open_fraction)]
+        for f in self.pregrasp_open_fractions or []:
+            if all(abs(float(f) - g) > 1e-9 for g in out):
+                out.append(float(f))
+        return out
 
     def pregrasp_offsets(self) -> list[float]:
         """The back-off distances (m) to try, nearest first."""
@@ -74,16 +90,18 @@ class PhaseConfig:
         for name in ("pregrasp_steps", "close_steps", "squeeze_steps", "lift_steps", "hold_steps", "approach_min_steps"):
             if int(getattr(cfg, name)) < 1:
                 raise PhaseError(f"phases.{name} must be >= 1, got {getattr(cfg, name)}")
-        if not 0.0 <= cfg.pregrasp_open_fraction <= 1.0:
-            raise PhaseError(f"phases.pregrasp_open_fraction must be in [0, 1], got {cfg.pregrasp_open_fraction}")
+        for f in [cfg.pregrasp_open_fraction, *(cfg.pregrasp_open_fractions or [])]:
+            if not 0.0 <= float(f) <= 1.0:
+                raise PhaseError(f"phases.pregrasp_open_fraction(s) must be in [0, 1], got {f}")
         if cfg.lift_height <= 0 or cfg.pregrasp_offset < 0:
             raise PhaseError("phases.lift_height must be > 0 and pregrasp_offset >= 0")
         if cfg.pregrasp_offset_max is not None and (cfg.pregrasp_offset_max < cfg.pregrasp_offset
                                                     or cfg.pregrasp_offset_step <= 0):
             raise PhaseError(f"phases.pregrasp_offset_max ({cfg.pregrasp_offset_max}) must be >= pregrasp_offset "
                              f"({cfg.pregrasp_offset}) and pregrasp_offset_step > 0 ({cfg.pregrasp_offset_step})")
-        if cfg.approach_hand_clearance is not None and not np.isfinite(cfg.approach_hand_clearance):
-            raise PhaseError(f"phases.approach_hand_clearance must be finite or null, got {cfg.approach_hand_clearance}")
+        for name in ("approach_hand_clearance", "inward_hand_clearance"):
+            if getattr(cfg, name) is not None and not np.isfinite(getattr(cfg, name)):
+                raise PhaseError(f"phases.{name} must be finite or null, got {getattr(cfg, name)}")
         return cfg
 
 
@@ -134,6 +152,20 @@ def resample(start: np.ndarray, waypoints: np.ndarray, steps: int) -> np.ndarray
     return (1 - frac) * knots[i] + frac * knots[i + 1]
 
 
+def pre_close_target(pregrasp: np.ndarray, grasp: np.ndarray, sides: list[str]) -> np.ndarray:
+    """The end of the inward move (36,): the grasp arms, the fingers of ``sides`` still at the pre-grasp opening."""
+    out = np.array(grasp, dtype=np.float64)
+    for side in sides:
+        out[hand_slices(side)[1]] = pregrasp[hand_slices(side)[1]]
+    return out
+
+
+def inward_rows(pregrasp: np.ndarray, grasp: np.ndarray, sides: list[str], steps: int) -> np.ndarray:
+    """The pregrasp phase's targets (steps, 36): a joint-linear move from ``pregrasp`` (arms backed off, fingers
+    at the pre-grasp opening) to :func:`pre_close_target`."""
+    return linear(np.asarray(pregrasp, dtype=np.float64), pre_close_target(pregrasp, grasp, sides), int(steps))
+
+
 def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndarray, grasp: np.ndarray,
                lift: np.ndarray, sides: list[str], open_hands: dict[str, np.ndarray], limits: np.ndarray,
                cfg: PhaseConfig, pregrasp_steps: int | None = None) -> ArmHandPlan:
@@ -154,17 +186,17 @@ def build_plan(*, home: np.ndarray, approach_path: np.ndarray, pregrasp: np.ndar
         approach = np.concatenate([approach if len(approach) else home[None],
                                    np.repeat((approach[-1:] if len(approach) else home[None]),
                                              cfg.approach_min_steps - max(len(approach), 1), 0)])
-    pre_close = grasp.copy()
+    inward = inward_rows(pregrasp, grasp, sides, int(pregrasp_steps or cfg.pregrasp_steps))
+    pre_close = pre_close_target(pregrasp, grasp, sides)
     closed = grasp.copy()
     lifted = lift.copy()
     for side in sides:
         arm, hand = hand_slices(side)
-        pre_close[hand] = pregrasp[hand]
         closed[hand] = squeeze_target(grasp[hand], open_hands[side], cfg.squeeze_delta, limits[hand, 0], limits[hand, 1])
         lifted[hand] = closed[hand]
     segments = [
         (Phase.APPROACH, approach),
-        (Phase.PREGRASP, linear(pregrasp, pre_close, int(pregrasp_steps or cfg.pregrasp_steps))),
+        (Phase.PREGRASP, inward),
         (Phase.CLOSE, linear(pre_close, grasp, cfg.close_steps)),
         (Phase.SQUEEZE, linear(grasp, closed, cfg.squeeze_steps)),
         (Phase.LIFT, linear(closed, lifted, cfg.lift_steps)),
