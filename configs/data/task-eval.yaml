@@ -65,7 +65,14 @@ execute:
            # PD tracking error along the approach.
            approach_hand_clearance: 0.01,
            # a pre-grasp whose open fingers sit closer than that is retried farther back along the approach
-           pregrasp_offset_max: 0.12, pregrasp_offset_step: 0.03}
+           pregrasp_offset_max: 0.12, pregrasp_offset_step: 0.03,
+           # per keyframe, the pre-grasp opening (0.5 above, or fully open) whose commanded inward move keeps the hand
+           # spheres farthest from the object, and no keyframe whose inward move still sweeps a hand > 5 mm into it:
+           # with 0.5 alone the half-closed fingers swept through the object mid-move (traced, 8 held-out objects,
+           # 27 two-hand lifts: least hand clearance < -0.5 cm on 12, 10 of them disturbed_before_grasp; fully open:
+           # 3 of 6). Same 8 objects, seed 0: disturbed 16 of 27 lifts -> 6 of 23, valid lifts 8 -> 15
+           # (docs/tasks_summary.md section 9; a slower inward move, 32 steps, changed nothing: 6 of 23)
+           pregrasp_open_fractions: [1.0], inward_hand_clearance: -0.005}
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
 transition:
   release_steps: 12

@@ -30,3 +30,18 @@ def test_per_hand_closure_weight_is_a_task_config_key(name):
         {k: v for k, v in plain.items() if k != "force_closure_hand"}
     off = _weights(name, ["refine.energy.weights.force_closure_hand=0"])  # no '+': the key exists
     assert off == plain
+
+
+@pytest.mark.parametrize("name", ["task-eval", "task-generate"])
+def test_task_trials_choose_the_pre_grasp_opening_per_keyframe_and_the_generator_does_not(name):
+    """task-eval / task-generate try the half-open and the fully open pre-grasp per keyframe and skip inward moves that
+    sweep a hand > 5 mm into the object (docs/tasks_summary.md section 9); generate.yaml keeps one opening, no check."""
+    from synmandex_data.execute.phases import PhaseConfig
+
+    def phases(cfg: str) -> PhaseConfig:
+        return PhaseConfig.from_dict(OmegaConf.to_container(load_config(cfg, []), resolve=True)["execute"]["phases"])
+
+    task = phases(name)
+    assert task.open_fractions() == [0.5, 1.0] and task.inward_hand_clearance == pytest.approx(-0.005)
+    gen = phases("generate")
+    assert gen.open_fractions() == [1.0] and gen.inward_hand_clearance is None
