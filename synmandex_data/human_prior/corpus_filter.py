@@ -287,7 +287,9 @@ def summarize_filter(out_dir: str | Path) -> dict:
     def means(rows: list[dict]) -> dict[str, float]:
         keys = ("fc", "g1", "contact", "pen_mm", "seed_passed", "seed_shift_mm", "palm_move_mm", "palm_from_human_mm",
                 "wrist_rot_deg", "dq_rad")
-        return {k: round(float(np.mean([float(r[k]) for r in rows])), 4) for k in keys} if rows else {}
+        # Outcome files from before a figure existed lack it: each mean is over the rows that have it.
+        vals = {k: [float(r[k]) for r in rows if k in r] for k in keys}
+        return {k: round(float(np.mean(v)), 4) for k, v in vals.items() if v}
 
     total = sum(per["side"][1].values())
     return {"objects": n_obj, "records": total, "kept": sum(per["side"][0].values()), "tested": len(tested),
