@@ -162,13 +162,27 @@ def _moves(model, start: tuple[torch.Tensor, torch.Tensor], final: tuple[torch.T
                 (q1 - q0).abs().mean(-1).cpu().numpy())
 
 
+def _seed_filter_in_order(seeds: list, geometry: tuple, rtcfg) -> tuple[list, np.ndarray, np.ndarray]:
+    """``rtcfg.seed_filter`` on every seed, none dropped: (seeds as repaired, in input order; passed
+    (bool per seed); repair shift applied (mm)). The filter returns its seeds passing first
+    (``FilterResult.order``); they are put back in input order here. Off: the seeds as given."""
+    from synmandex_data.retarget.commands import filter_retargeted
+
+    if not rtcfg.seed_filter.enabled:
+        return list(seeds), np.ones(len(seeds), bool), np.zeros(len(seeds))
+    res = filter_retargeted(seeds, geometry, rtcfg, None)
+    back = np.empty(len(seeds), dtype=int)
+    back[res.order] = np.arange(len(seeds))  # input index -> position among the filtered seeds
+    return [res.seeds[back[i]] for i in range(len(seeds))], res.passed, res.shift_mm
+
+
 def _judge_side(asset, records: Sequence, cfg: CorpusFilterConfig, side: str, rng_seed: int) -> list[dict]:
     """Outcome fields (dicts, record order) of one side's records of one object: retarget, seed
     filter (every seed checked and repaired, none dropped), refine as given seeds."""
     from synmandex_data.grasp.init import seeds_to_tensors
     from synmandex_data.grasp.refine import cached_hand_models, object_geometry, refine_object
     from synmandex_data.records import RobotSeed
-    from synmandex_data.retarget.commands import filter_retargeted, retarget_models, retarget_object
+    from synmandex_data.retarget.commands import retarget_models, retarget_object
 
     rcfg, rtcfg = cfg.stage_configs(side)
     models = cached_hand_models(rcfg.hands, cfg.device)
@@ -177,15 +191,7 @@ def _judge_side(asset, records: Sequence, cfg: CorpusFilterConfig, side: str, rn
     if len(seeds) != len(records):
         raise CorpusFilterError(f"{asset.object_id}: {len(records)} {side} records gave {len(seeds)} seeds")
     human = seeds_to_tensors(list(seeds), models)  # the robot hand at the human pose, before any repair
-    if rtcfg.seed_filter.enabled:
-        obj = object_geometry(asset, rcfg, device)
-        res = filter_retargeted(seeds, (obj, models), rtcfg, None)
-        back = np.empty(len(seeds), dtype=int)
-        back[res.order] = np.arange(len(seeds))  # input index -> position among the filtered seeds
-        seeds = [res.seeds[back[i]] for i in range(len(seeds))]  # repaired seeds, record order
-        passed, shift = res.passed, res.shift_mm
-    else:
-        passed, shift = np.ones(len(seeds), bool), np.zeros(len(seeds))
+    seeds, passed, shift = _seed_filter_in_order(seeds, (object_geometry(asset, rcfg, device), models), rtcfg)
     out = refine_object(asset, models, rcfg, device, seeds=list(seeds), rng_seed=rng_seed)
     final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in out.grasps], models)
     start = seeds_to_tensors(list(seeds), models)
