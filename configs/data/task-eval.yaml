@@ -71,9 +71,10 @@ execute:
            # with 0.5 alone the half-closed fingers swept through the object mid-move (traced, 8 held-out objects,
            # 27 two-hand lifts: least hand clearance < -0.5 cm on 12, 10 of them disturbed_before_grasp; fully open:
            # 3 of 6). Same 8 objects, seed 0: disturbed 16 of 27 lifts -> 6 of 23, valid lifts 7 -> 13 (a slower
-           # inward move, 32 steps, changed nothing: 6 of 23). 24 held-out objects x 2 trials x seeds 0+1 (handover
-           # l2r / r2l / in-grasp): disturbed share 54 -> 37 % / 49 -> 32 % (p 0.05-0.07), E2E 14.7 -> 15.8 /
-           # 18.3 -> 21.7 / 12.7 -> 18.3 % (n.s.), single_hand 1 -> 7 / 0 -> 5 (docs/tasks_summary.md section 9)
+           # inward move, 32 steps, changed nothing: 6 of 23). 24 held-out objects x 2 trials x seeds 0-2 (handover
+           # l2r / r2l / in-grasp): disturbed share 51 -> 35 % (p 0.03) / 49 -> 36 % (p 0.08), E2E 14.4 -> 19.8 /
+           # 14.2 -> 16.3 / 10.4 -> 15.1 % (n.s.), trials 104-106 -> 86, single_hand 5 -> 9-10
+           # (docs/tasks_summary.md section 9)
            pregrasp_open_fractions: [1.0], inward_hand_clearance: -0.005}
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
 transition:
