@@ -140,19 +140,6 @@ def spread_deg(normals: np.ndarray) -> float:
     return float(np.degrees(np.arccos(c[iu])).mean())
 
 
-def moves(model, seeds_t, final_t) -> dict[str, np.ndarray]:
-    """Palm-centre translation (mm), wrist rotation (deg) and mean |joint change| (rad) per seed."""
-    (r0, q0), (r1, q1) = seeds_t, final_t
-    with torch.no_grad():
-        p0 = r0[:, :3, :3] @ model.palm_center + r0[:, :3, 3]
-        p1 = r1[:, :3, :3] @ model.palm_center + r1[:, :3, 3]
-        rel = r0[:, :3, :3].transpose(1, 2) @ r1[:, :3, :3]
-        cos = ((rel.diagonal(dim1=1, dim2=2).sum(-1) - 1) / 2).clamp(-1, 1)
-        return {"dpos_mm": 1e3 * (p1 - p0).norm(dim=-1).cpu().numpy(),
-                "drot_deg": np.degrees(torch.arccos(cos).cpu().numpy()),
-                "dq_rad": (q1 - q0).abs().mean(-1).cpu().numpy()}
-
-
 def _combine(per_hand: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     """Per-seed figures of one or two hands: the mean over hands (``below_table``: any; vectors
     such as ``normal`` / ``palm``: the first hand's)."""
@@ -181,7 +168,7 @@ def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed:
     random seeds are drawn again inside ``refine_object`` (the same ones), as the command does."""
     from dataclasses import replace
 
-    from synmandex_data.grasp.init import prepare_seeds, seeds_to_tensors
+    from synmandex_data.grasp.init import prepare_seeds, seed_moves, seeds_to_tensors
     from synmandex_data.grasp.refine import refine_object
     from synmandex_data.pipeline import score_unrefined
     from synmandex_data.records import RobotSeed
@@ -194,7 +181,7 @@ def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed:
     final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in res.grasps], models)
     # Two hands: per-seed figures averaged over the hands (below_table: either hand), normals of the first.
     geo = _combine([seed_geometry(models[s], obj, *init[s]) for s in models])
-    mv = _combine([moves(models[s], init[s], final[s]) for s in models])
+    mv = _combine([seed_moves(models[s], init[s], final[s]) for s in models])
     rows = []
     for i, (u, g) in enumerate(zip(raw, res.grasps)):
         row = {"object_id": asset.object_id, "class_name": asset.class_name, "source": source + (f"+{prep}" if prep else ""),

@@ -7,7 +7,8 @@
   wrist toward it, within ``roll_jitter_deg``); joints are drawn near the spec's open pose; draws
   whose hand starts inside the table are replaced by further draws. Deterministic for ``rng_seed``.
 - :func:`seeds_to_tensors`: given :class:`~synmandex_data.records.RobotSeed` records (e.g.
-  retargeted human priors) -> batched root poses and joints per side.
+  retargeted human priors) -> batched root poses and joints per side; :func:`seed_moves`: how far
+  refinement moved them (palm mm, wrist deg, joints rad).
 """
 from __future__ import annotations
 
@@ -255,6 +256,21 @@ class SeedPrepConfig:
             raise InitError(f"init_seeds needs open in [0, 1], distance_min <= distance_max and shift_samples >= 2, "
                             f"got open={self.open}, distance=[{self.distance_min}, {self.distance_max}], "
                             f"shift_samples={self.shift_samples}")
+
+
+def seed_moves(model: HandModel, start: tuple[torch.Tensor, torch.Tensor], final: tuple[torch.Tensor, torch.Tensor]
+               ) -> dict[str, np.ndarray]:
+    """How far refinement moved each hand of one side from ``start`` to ``final`` (root poses (B, 4, 4) in
+    the object frame and joints (B, n), as :func:`seeds_to_tensors` gives them): ``dpos_mm`` palm-centre
+    translation (mm), ``drot_deg`` wrist rotation angle (deg), ``dq_rad`` mean |joint change| (rad)."""
+    (r0, q0), (r1, q1) = start, final
+    with torch.no_grad():
+        (p0, _), (p1, _) = _palm_axis(model, r0), _palm_axis(model, r1)
+        rel = r0[:, :3, :3].transpose(1, 2) @ r1[:, :3, :3]
+        cos = ((rel.diagonal(dim1=1, dim2=2).sum(-1) - 1) / 2).clamp(-1, 1)
+        return {"dpos_mm": 1e3 * (p1 - p0).norm(dim=-1).cpu().numpy(),
+                "drot_deg": np.degrees(torch.arccos(cos).cpu().numpy()),
+                "dq_rad": (q1 - q0).abs().mean(-1).cpu().numpy()}
 
 
 def _palm_axis(model: HandModel, root: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

@@ -148,20 +148,6 @@ class RecordOutcome:
     palm_from_human_mm: float = float("nan")
 
 
-def _moves(model, start: tuple[torch.Tensor, torch.Tensor], final: tuple[torch.Tensor, torch.Tensor]
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per hand: palm-centre translation (m), wrist rotation angle (deg), mean |joint change| (rad)
-    between ``start`` and ``final`` (root poses (B, 4, 4) in the object frame, joints (B, n))."""
-    (r0, q0), (r1, q1) = start, final
-    with torch.no_grad():
-        p0 = r0[:, :3, :3] @ model.palm_center + r0[:, :3, 3]
-        p1 = r1[:, :3, :3] @ model.palm_center + r1[:, :3, 3]
-        rel = r0[:, :3, :3].transpose(1, 2) @ r1[:, :3, :3]
-        cos = ((rel.diagonal(dim1=1, dim2=2).sum(-1) - 1) / 2).clamp(-1, 1)
-        return ((p1 - p0).norm(dim=-1).cpu().numpy(), np.degrees(torch.arccos(cos).cpu().numpy()),
-                (q1 - q0).abs().mean(-1).cpu().numpy())
-
-
 def _seed_filter_in_order(seeds: list, geometry: tuple, rtcfg) -> tuple[list, np.ndarray, np.ndarray]:
     """``rtcfg.seed_filter`` on every seed, none dropped: (seeds as repaired, in input order; passed
     (bool per seed); repair shift applied (mm)). The filter returns its seeds passing first
@@ -179,7 +165,7 @@ def _seed_filter_in_order(seeds: list, geometry: tuple, rtcfg) -> tuple[list, np
 def _judge_side(asset, records: Sequence, cfg: CorpusFilterConfig, side: str, rng_seed: int) -> list[dict]:
     """Outcome fields (dicts, record order) of one side's records of one object: retarget, seed
     filter (every seed checked and repaired, none dropped), refine as given seeds."""
-    from synmandex_data.grasp.init import seeds_to_tensors
+    from synmandex_data.grasp.init import seed_moves, seeds_to_tensors
     from synmandex_data.grasp.refine import cached_hand_models, object_geometry, refine_object
     from synmandex_data.records import RobotSeed
     from synmandex_data.retarget.commands import retarget_models, retarget_object
@@ -195,16 +181,16 @@ def _judge_side(asset, records: Sequence, cfg: CorpusFilterConfig, side: str, rn
     out = refine_object(asset, models, rcfg, device, seeds=list(seeds), rng_seed=rng_seed)
     final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in out.grasps], models)
     start = seeds_to_tensors(list(seeds), models)
-    move, rot, dq = _moves(models[side], start[side], final[side])
-    from_human = _moves(models[side], human[side], final[side])[0]
+    mv = seed_moves(models[side], start[side], final[side])
+    from_human_mm = seed_moves(models[side], human[side], final[side])["dpos_mm"]
     rows = []
     for i, g in enumerate(out.grasps):
         m = g.metrics
         rows.append({"seed_passed": bool(passed[i]), "seed_shift_mm": float(shift[i]), "fc": bool(m.force_closure),
                      "g1": max(float(m.q1), 0.0), "contact": bool(m.contact_success),
                      "pen_mm": 1e3 * float(m.max_penetration_m), "admitted": bool(g.admitted),
-                     "palm_move_mm": 1e3 * float(move[i]), "wrist_rot_deg": float(rot[i]), "dq_rad": float(dq[i]),
-                     "palm_from_human_mm": 1e3 * float(from_human[i])})
+                     "palm_move_mm": float(mv["dpos_mm"][i]), "wrist_rot_deg": float(mv["drot_deg"][i]),
+                     "dq_rad": float(mv["dq_rad"][i]), "palm_from_human_mm": float(from_human_mm[i])})
     return rows
 
 
