@@ -43,6 +43,9 @@ class ExecuteConfig:
     num_points: int = 2048
     record: bool = True
     object_points: int = 512
+    object_points_from: str = "mesh"
+    """where the arm / hand clearance points are sampled: ``mesh`` (the watertight mesh) or ``collision`` (the
+    convex parts PhysX collides with, which bridge concavities and can stand mm-cm outside the mesh)"""
     dt: float = 0.05
     ik: dict = field(default_factory=dict)
     planner: dict = field(default_factory=dict)
@@ -58,6 +61,8 @@ class ExecuteConfig:
         cfg = cls(**values)
         cfg.object_xy = tuple(float(v) for v in cfg.object_xy)
         cfg.yaws = tuple(float(v) for v in cfg.yaws) or (0.0,)
+        if cfg.object_points_from not in POINT_SOURCES:
+            raise ExecuteError(f"execute.object_points_from must be one of {POINT_SOURCES}, got {cfg.object_points_from!r}")
         if int(cfg.ik_yaws) < 1:
             raise ExecuteError(f"execute.ik_yaws must be >= 1, got {cfg.ik_yaws}")
         if cfg.max_rollouts is not None and int(cfg.max_rollouts) < 0:
@@ -87,33 +92,47 @@ class ExecutedCandidate:
 
 
 _POINTS: dict = {}
+POINT_SOURCES = ("mesh", "collision")
 
 
-def _object_points(asset, n: int, seed: int) -> np.ndarray:
-    """(n, 3) points spread evenly on the object's surface, object frame (m); cached per object."""
-    key = (asset.object_id, str(asset.mesh_path), n, seed)
+def _object_points(asset, n: int, seed: int, source: str = "mesh") -> np.ndarray:
+    """(n, 3) points spread evenly on the object's surface (``source`` as ``ExecuteConfig.object_points_from``),
+    object frame (m); cached per object."""
+    key = (asset.object_id, str(asset.mesh_path), n, seed, source)
     if key not in _POINTS:
         if len(_POINTS) > 16:
             _POINTS.clear()
-        _POINTS[key] = _sample_surface(asset, n, seed)
+        _POINTS[key] = _sample_surface(_surface(asset, source), n, seed)
     return _POINTS[key]
 
 
-def _sample_surface(asset, n: int, seed: int) -> np.ndarray:
+def _surface(asset, source: str):
+    """The mesh whose surface is sampled: the asset's watertight mesh, or its convex parts as one mesh."""
+    import trimesh
+
+    if source == "mesh":
+        return asset.mesh
+    if source != "collision":
+        raise ExecuteError(f"object points source must be one of {POINT_SOURCES}, got {source!r}")
+    return trimesh.util.concatenate([trimesh.load(p, force="mesh") for p in asset.convex_parts])
+
+
+def _sample_surface(mesh, n: int, seed: int) -> np.ndarray:
     import trimesh
 
     if n <= 0:
         return np.zeros((0, 3))
-    pts, _ = trimesh.sample.sample_surface_even(asset.mesh, n, seed=seed)
+    pts, _ = trimesh.sample.sample_surface_even(mesh, n, seed=seed)
     if len(pts) < n:  # sample_surface_even may return fewer: top up with plain area sampling
-        extra, _ = trimesh.sample.sample_surface(asset.mesh, n - len(pts), seed=seed)
+        extra, _ = trimesh.sample.sample_surface(mesh, n - len(pts), seed=seed)
         pts = np.concatenate([pts, extra])
     return np.asarray(pts, dtype=np.float64)
 
 
-def world_points(asset, world_from_object: np.ndarray, n: int, seed: int) -> np.ndarray:
-    """(n, 3) object surface points in the world at the keyframe's object pose (m)."""
-    pts = _object_points(asset, int(n), int(seed))
+def world_points(asset, world_from_object: np.ndarray, n: int, seed: int, source: str = "mesh") -> np.ndarray:
+    """(n, 3) object surface points in the world at the keyframe's object pose (m); ``source``: ``mesh`` or
+    ``collision`` (see ``ExecuteConfig.object_points_from``)."""
+    pts = _object_points(asset, int(n), int(seed), source)
     return pts @ world_from_object[:3, :3].T + world_from_object[:3, 3]
 
 
@@ -201,7 +220,8 @@ class ObjectExecutor:
             kfs = [make_keyframe(grasps[i], rest.position, rest.quaternion, self.cfg.object_xy, orders[i][k])
                    for i in todo]
             targets = [[HandTarget(s, h.world_from_root, h.joints) for s, h in kf.hands.items()] for kf in kfs]
-            points = [world_points(self.asset, kf.world_from_object, self.cfg.object_points, seed) for kf in kfs]
+            points = [world_points(self.asset, kf.world_from_object, self.cfg.object_points, seed,
+                                   self.cfg.object_points_from) for kf in kfs]
             seeds = [int(seed) + 7919 * int(grasps[i].provenance.seed_index) + k for i in todo]
             sols = solve_ik_batch(targets, object_points=points, cfg=self.ik_cfg, device=self.device,
                                   home_q=self.home, seed=seeds)
@@ -241,7 +261,8 @@ class ObjectExecutor:
 
     def check_points(self, kf: Keyframe, seed: int) -> np.ndarray:
         """The (<= 128, 3) world object points of the closed-form prefilters' collision checks."""
-        return world_points(self.asset, kf.world_from_object, min(self.cfg.object_points, 128), seed)
+        return world_points(self.asset, kf.world_from_object, min(self.cfg.object_points, 128), seed,
+                            self.cfg.object_points_from)
 
     def yaw_order(self, grasp: RefinedGrasp, seed: int) -> list[float]:
         """The table yaws of ``cfg.yaws`` ordered by an exact wrist-reachability prefilter
@@ -264,7 +285,8 @@ class ObjectExecutor:
         """Plan (:class:`.grasp_motion.GraspMotionPlanner`) and roll out one solved keyframe."""
         if sol.failure is not None:
             return ExecutedCandidate(grasp, keyframe, sol, sol.failure, "ik")
-        pts = world_points(self.asset, keyframe.world_from_object, self.cfg.object_points, seed)
+        pts = world_points(self.asset, keyframe.world_from_object, self.cfg.object_points, seed,
+                           self.cfg.object_points_from)
         t0 = time.perf_counter()
         plan, failure, stage = self.motion.plan(keyframe, np.asarray(sol.q, dtype=np.float64), pts)
         timings = {"plan_s": time.perf_counter() - t0}

@@ -173,7 +173,7 @@ class ObjectTrials:
         return valid, failures
 
     def _points(self, kf: Keyframe, seed: int, extra: np.ndarray | None) -> np.ndarray:
-        pts = world_points(self.asset, kf.world_from_object, self.ecfg.object_points, seed)
+        pts = world_points(self.asset, kf.world_from_object, self.ecfg.object_points, seed, self.ecfg.object_points_from)
         return pts if extra is None or not len(extra) else np.concatenate([pts, extra])
 
     def lift_plan(self, kf: Keyframe, sol, seed: int, extra_points=None) -> tuple[ArmHandPlan | None, str | None, str]:
