@@ -113,6 +113,11 @@ def classify(track: np.ndarray, phase: np.ndarray, cfg: AdmissionConfig,
     return (FailureReason.slip if max_lift >= cfg.slip_rise else FailureReason.lift_failed), max_lift
 
 
+def object_pose(unwrapped) -> np.ndarray:
+    """The object's world pose (7,) (p in m, wxyz) in sub-env 0 of a SynManDex task env (``env.unwrapped``)."""
+    return unwrapped.obj.pose.raw_pose[0].detach().cpu().numpy().astype(np.float64)
+
+
 def still_track(env, plan: ArmHandPlan, *, seed: int = 0, options: dict | None = None) -> np.ndarray:
     """The object's world poses (n+1, 7) (p, wxyz) in ``env`` (any SynManDex task env, one sub-env) from
     ``reset(seed, options)`` with the robot held at ``plan``'s first target for the n steps before the fingers
@@ -126,13 +131,11 @@ def still_track(env, plan: ArmHandPlan, *, seed: int = 0, options: dict | None =
     from synmandex_envs.tasks.base import replayable_reset_options
 
     env.reset(seed=int(seed), options=replayable_reset_options(options))
-    u = env.unwrapped
-    pose = lambda: u.obj.pose.raw_pose[0].detach().cpu().numpy().astype(np.float64)
     hold = torch.as_tensor(plan.actions[:1], dtype=torch.float32)
-    track = [pose()]
+    track = [object_pose(env.unwrapped)]
     for _ in range(int(np.sum(plan.phase < Phase.CLOSE))):
         env.step(hold)
-        track.append(pose())
+        track.append(object_pose(env.unwrapped))
     return np.array(track)
 
 
@@ -162,7 +165,7 @@ class RolloutRunner:
         self.env.close()
 
     def _object_pose(self) -> np.ndarray:
-        return self.unwrapped.obj.pose.raw_pose[0].detach().cpu().numpy().astype(np.float64)
+        return object_pose(self.unwrapped)
 
     def run(self, plan: ArmHandPlan, *, seed: int = 0, object_yaw: float = 0.0, reset_options: dict | None = None) -> Rollout:
         """Reset (episode ``seed``, object turned by ``object_yaw`` rad) and execute ``plan``."""

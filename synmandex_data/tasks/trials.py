@@ -28,7 +28,7 @@ from synmandex_data.dataset.schema import Phase
 from synmandex_data.execute.grasp_motion import GraspMotionPlanner
 from synmandex_data.execute.keyframes import Keyframe, make_keyframe
 from synmandex_data.execute.phases import ArmHandPlan, PhaseConfig
-from synmandex_data.execute.rollout import AdmissionConfig, classify, first_disturbance, still_track
+from synmandex_data.execute.rollout import AdmissionConfig, classify, first_disturbance, object_pose, still_track
 from synmandex_data.execute.stage import ExecuteConfig, world_points
 from synmandex_data.records import RefinedGrasp
 
@@ -208,7 +208,7 @@ class ObjectTrials:
             options = replayable_reset_options(options)
         obs, _ = env.reset(seed=int(seed), options=options)
         u = env.unwrapped
-        track = [_obj_pose(u)]
+        track = [object_pose(u)]
         frames = _new_frames() if self.record else None
         info = {}
         try:
@@ -216,7 +216,7 @@ class ObjectTrials:
                 if frames is not None:
                     _record(frames, obs, a, int(plan.phase[t]))
                 obs, _, _, _, info = env.step(torch.as_tensor(a[None], dtype=torch.float32))
-                track.append(_obj_pose(u))
+                track.append(object_pose(u))
         except SimulationError:
             return LiftOutcome(kf, False, "sim_unstable", "lift_rollout")
         qpos_end = u.agent.get_qpos_ordered()[0].cpu().numpy()  # read before a reference run resets the env
@@ -299,10 +299,6 @@ class ObjectTrials:
                               center=np.asarray(self.asset.com, dtype=np.float64))
         out.update(final_q1=float(q1.q1), final_fc=bool(q1.force_closure))
         return out
-
-
-def _obj_pose(u) -> np.ndarray:
-    return u.obj.pose.raw_pose[0].detach().cpu().numpy().astype(np.float64)
 
 
 def _surface(asset, n: int, seed: int):
