@@ -212,7 +212,7 @@ class RefineResult:
 
 def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device,
                   seeds: list[RobotSeed] | None = None, rng_seed: int | None = None,
-                  prepare: bool | None = None) -> RefineResult:
+                  prepare: bool | None = None, obj: ObjectGeometry | None = None) -> RefineResult:
     """Refine and evaluate seeds on one object (``asset``: an ObjectAsset, object frame).
 
     ``seeds``: RobotSeeds holding exactly the hands of ``models`` (e.g. :func:`load_seeds`), first
@@ -223,10 +223,11 @@ def refine_object(asset, models: dict[str, HandModel], cfg: RefineConfig, device
     given seeds are prepared (None: yes, as retargeted human pre-grasps; False for given random seeds,
     e.g. chosen from a larger random draw, so they start as random seeds always do). Prepared seeds
     also refine with ``cfg.optimizer.seeded`` (:meth:`OptimizerConfig.for_seeds`) and the
-    regularizer weight ``cfg.init_seeds.reg``."""
+    regularizer weight ``cfg.init_seeds.reg``. ``obj``: the object's :func:`object_geometry` for this
+    ``cfg`` and ``device`` when the caller already built it (None: built here)."""
     cfg = as_refine_config(cfg)
     object_id = asset.object_id
-    obj = object_geometry(asset, cfg, device)
+    obj = object_geometry(asset, cfg, device) if obj is None else obj
     rng_seed = object_seed(cfg.seed, object_id) if rng_seed is None else int(rng_seed)
     prepared = seeds is not None if prepare is None else bool(prepare)
     if seeds is None:

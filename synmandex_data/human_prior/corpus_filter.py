@@ -177,8 +177,9 @@ def _judge_side(asset, records: Sequence, cfg: CorpusFilterConfig, side: str, rn
     if len(seeds) != len(records):
         raise CorpusFilterError(f"{asset.object_id}: {len(records)} {side} records gave {len(seeds)} seeds")
     human = seeds_to_tensors(list(seeds), models)  # the robot hand at the human pose, before any repair
-    seeds, passed, shift = _seed_filter_in_order(seeds, (object_geometry(asset, rcfg, device), models), rtcfg)
-    out = refine_object(asset, models, rcfg, device, seeds=list(seeds), rng_seed=rng_seed)
+    obj = object_geometry(asset, rcfg, device)
+    seeds, passed, shift = _seed_filter_in_order(seeds, (obj, models), rtcfg)
+    out = refine_object(asset, models, rcfg, device, seeds=list(seeds), rng_seed=rng_seed, obj=obj)
     final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in out.grasps], models)
     start = seeds_to_tensors(list(seeds), models)
     mv = seed_moves(models[side], start[side], final[side])
