@@ -16,6 +16,7 @@ workers: 1                    # objects judged at once in spawned processes
 threads: 1                    # torch threads per process
 executor: local
 overwrite: false              # false: objects with a finished <id>.json are skipped (resumable)
+rekeep_from: null             # a finished run's out_dir: apply filter.keep to its outcomes, refine nothing
 progress: true                # tqdm bar over objects
 filter:                       # CorpusFilterConfig
   hands: {left: xhand_left, right: xhand_right}   # side -> hand a record is retargeted to and refined with (alone)

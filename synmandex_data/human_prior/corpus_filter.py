@@ -20,6 +20,12 @@ kept) and then ``<id>.json`` (every record's outcome, written last: it marks the
 rerun resumes), and ``summary.json`` (kept / total per grasp type, role, side and class; wall time;
 objects skipped and why). ``train-prior corpus=<out_dir>`` reads the folder like any corpus.
 
+Re-keeping: ``filter-corpus corpus=<corpus> rekeep_from=<finished out_dir> out_dir=<new dir>
+filter.keep.min_g1=...`` refines nothing: it applies ``filter.keep`` (:class:`KeepRule`, through
+:func:`outcome_kept`, the rule a full run applies) to the finished run's per-record outcomes and
+writes the same three outputs from the original corpus's records (:func:`rekeep_corpus`). Only the
+keep rule may differ from the finished run's config (:class:`CorpusFilterError` otherwise).
+
 Frames and units: records are in the object frame (m, rad); outcomes are reported in mm / deg / rad.
 """
 from __future__ import annotations
@@ -36,8 +42,8 @@ import torch
 
 from synmandex_data.config import known_fields, plain
 
-__all__ = ["CorpusFilterError", "KeepRule", "CorpusFilterConfig", "RecordOutcome", "record_outcomes", "FilterJob",
-           "summarize_filter", "filter_corpus", "main"]
+__all__ = ["CorpusFilterError", "KeepRule", "CorpusFilterConfig", "RecordOutcome", "outcome_kept", "record_outcomes",
+           "FilterJob", "summarize_filter", "rekeep_corpus", "filter_corpus", "main"]
 
 PAIR_POLICIES = ("one_hand", "keep", "drop")
 
@@ -195,6 +201,20 @@ def _judge_side(asset, records: Sequence, cfg: CorpusFilterConfig, side: str, rn
     return rows
 
 
+def outcome_kept(cfg: CorpusFilterConfig, side: str, pair_id: int, judged: dict | None) -> bool:
+    """Whether a record is kept: ``judged`` (its tested outcome fields, :class:`RecordOutcome` names)
+    under ``cfg.keep``; None (untested: a pair hand under ``pairs`` keep / drop, or a side without a
+    hand) kept only when it is a pair hand of a hand side under ``pairs=keep``."""
+    if judged is None:
+        return side in cfg.hands and pair_id >= 0 and cfg.pairs == "keep"
+    move = judged.get("palm_from_human_mm")
+    if cfg.keep.max_palm_move is not None and (move is None or not np.isfinite(move)):
+        raise CorpusFilterError("keep.max_palm_move needs palm_from_human_mm, which this outcome lacks "
+                                "(an outcome file from before the figure existed)")
+    return cfg.keep.keeps(judged["fc"], judged["g1"], 1e-3 * float(move if move is not None else np.nan),
+                          judged["seed_passed"])
+
+
 def record_outcomes(asset, records: Sequence, cfg: CorpusFilterConfig, rng_seed: int) -> list[RecordOutcome]:
     """Every record of one object (``asset``, object frame) judged on the robot (see the module
     docstring), in record order. Records of a side without a hand in ``cfg.hands`` are dropped untested."""
@@ -209,11 +229,9 @@ def record_outcomes(asset, records: Sequence, cfg: CorpusFilterConfig, rng_seed:
             base = dict(index=i, side=r.side, grasp_type=r.grasp_type, hand_role=r.hand_role, pair_id=int(r.pair_id))
             if i in judged:
                 f = judged[i]
-                kept = cfg.keep.keeps(f["fc"], f["g1"], 1e-3 * f["palm_from_human_mm"], f["seed_passed"])
-                outcomes[i] = RecordOutcome(**base, tested=True, kept=kept, **f)
+                outcomes[i] = RecordOutcome(**base, tested=True, kept=outcome_kept(cfg, side, r.pair_id, f), **f)
             else:  # a pair hand under pairs=keep / drop, or a side without a hand
-                kept = side in cfg.hands and r.pair_id >= 0 and cfg.pairs == "keep"
-                outcomes[i] = RecordOutcome(**base, tested=False, kept=kept)
+                outcomes[i] = RecordOutcome(**base, tested=False, kept=outcome_kept(cfg, side, r.pair_id, None))
     return [o for o in outcomes if o is not None]
 
 
@@ -298,9 +316,63 @@ def _heldout_ids() -> set[str]:
     return set(select_objects("heldout")[0])
 
 
+def _rekeep_object(corpus: Path, src: Path, out: Path, cfg: CorpusFilterConfig, object_id: str) -> tuple[int, int]:
+    """One object of :func:`rekeep_corpus`: ``<src>/<id>.json``'s outcomes judged again under
+    ``cfg`` and the kept records of ``<corpus>/<id>.npz`` written to ``<out>/<id>.npz`` (when any),
+    then the outcomes with the new flags to ``<out>/<id>.json``. Returns (records, kept)."""
+    from synmandex_data.runner import write_json
+
+    from .records import load_records, save_records
+
+    st = json.loads((src / f"{object_id}.json").read_text())
+    records = load_records(corpus / f"{object_id}.npz")
+    outcomes = st["outcomes"]
+    if len(records) != len(outcomes) or any(o["index"] != i or o["grasp_type"] != r.grasp_type or o["side"] != r.side
+                                            for i, (r, o) in enumerate(zip(records, outcomes))):
+        raise CorpusFilterError(f"{object_id}: the outcomes in {src} are not of the records in {corpus}")
+    for o in outcomes:
+        o["kept"] = outcome_kept(cfg, o["side"], int(o["pair_id"]), o if o["tested"] else None)
+    kept = [r for r, o in zip(records, outcomes) if o["kept"]]
+    (out / f"{object_id}.npz").unlink(missing_ok=True)
+    if kept:
+        save_records(out / f"{object_id}.npz", kept)
+    write_json(out / f"{object_id}.json", {**st, "kept": len(kept), "rekept_from": str(src)}, indent=1)
+    return len(records), len(kept)
+
+
+def rekeep_corpus(corpus: Path, src: Path, out: Path, cfg: CorpusFilterConfig, ids: Sequence[str]) -> dict:
+    """Re-keep a finished filter run ``src`` under ``cfg.keep`` without refining: per object of
+    ``ids`` that ``src`` finished (``<id>.json``), :func:`_rekeep_object`; then ``summary.json``.
+    ``cfg`` must equal the finished run's config but for ``keep``; ``out`` must not be ``src``."""
+    from synmandex_data.runner import write_json
+
+    if not (src / "summary.json").is_file():
+        raise CorpusFilterError(f"rekeep_from {src} holds no summary.json (not a finished filter-corpus run)")
+    if out.resolve() == src.resolve():
+        raise CorpusFilterError("out_dir must differ from rekeep_from (the finished run's outcomes would be rewritten)")
+    old = json.loads((src / "summary.json").read_text())["config"]
+    new = asdict(cfg)
+    diff = sorted(k for k in set(old) | set(new) if k != "keep" and old.get(k) != new.get(k))
+    if diff:
+        raise CorpusFilterError(f"rekeep changes only filter.keep; {diff} differ from the run in {src}: refilter instead")
+    out.mkdir(parents=True, exist_ok=True)
+    done = [o for o in ids if (src / f"{o}.json").is_file()]
+    t0 = time.perf_counter()
+    for o in done:
+        _rekeep_object(corpus, src, out, cfg, o)
+    summary = summarize_filter(out)
+    summary.update(config=new, corpus=str(corpus), rekeep_from=str(src), rekeep_seconds=round(time.perf_counter() - t0, 2),
+                   not_in_rekeep_from=sorted(set(ids) - set(done)))
+    write_json(out / "summary.json", summary, indent=1, sort_keys=True)
+    print(json.dumps({k: v for k, v in summary.items() if k not in {"per_class_name", "not_in_rekeep_from"}}, indent=1),
+          flush=True)
+    return summary
+
+
 def filter_corpus(cfg: Any) -> dict:
     """Run the filter over a corpus (a ``configs/data/filter-corpus.yaml`` config, DictConfig or
-    plain dict); returns the summary (also ``<out_dir>/summary.json``)."""
+    plain dict), or with ``rekeep_from`` re-keep a finished run (:func:`rekeep_corpus`); returns the
+    summary (also ``<out_dir>/summary.json``)."""
     from synmandex_data.runner import FilesDone, ObjectSelection, RunConfig, run_objects, write_json
 
     c = plain(cfg)
@@ -320,6 +392,8 @@ def filter_corpus(cfg: Any) -> dict:
         raise CorpusFilterError(f"corpus {corpus} holds held-out objects {leak[:5]}{'...' if len(leak) > 5 else ''}: "
                                 "a prior trained on the filtered corpus would see evaluation objects")
     out = Path(str(c["out_dir"]))
+    if c.get("rekeep_from"):
+        return rekeep_corpus(corpus, Path(str(c["rekeep_from"])), out, fcfg, ids)
     out.mkdir(parents=True, exist_ok=True)
     refs, skipped = ObjectSelection.from_config({"object_ids": ids, "object_dir": c.get("object_dir")}).resolve()
     report = run_objects(FilterJob(str(corpus), str(out), fcfg), refs, RunConfig.from_config(c),
