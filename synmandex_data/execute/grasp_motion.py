@@ -15,18 +15,102 @@ object points are world-frame (m).
 5. a joint-linear inward move to the grasp at the configured speed, then close / squeeze / lift / hold
    (:func:`.phases.build_plan`). (Following the reversed straight back-off path instead was measured
    by the task trials to change single lifts either way, e.g. apple_005 14.7 -> -0.7 cm, with no gain.)
+
+The hand clearances of steps 3-4 (``phases.approach_hand_clearance``, ``phases.inward_hand_clearance`` and the
+choice among ``phases.pregrasp_open_fractions``) are the sphere model's by default; with ``phases.hand_shape_checks``
+they are measured on the hands' collision primitives instead (:class:`HandShapes`: the boxes / capsules the robot
+URDF gives PhysX). The spheres under-cover the palm box: its edges and corners stand up to 18 mm outside them
+(``benchmarks/collision_coverage.py``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+import torch
 
 from synmandex_data.records import FailureReason
 
 from .cartesian import straight_move
 from .keyframes import Keyframe
 from .phases import ArmHandPlan, PhaseConfig, build_plan, hand_slices, inward_rows
+
+
+class HandShapes:
+    """The hands' collision primitives of a :class:`~.collision.RobotSphereModel`'s spec (link frame: the
+    boxes / capsules / spheres the robot URDF gives PhysX), for exact hand-object clearances.
+
+    The hand links are the model's non-arm links (palm + fingers) of each side, as in
+    :func:`.planner.hand_object_clearance`."""
+
+    CHUNK = 128
+
+    def __init__(self, model):
+        from synmandex_envs.robots.bimanual import SIDES
+        from synmandex_envs.robots.geometry import primitive_pose
+
+        self.model = model
+        kin = model.kin
+        link_of = kin.sphere_link_ids.cpu().numpy()
+        hand = (~model.sphere_is_arm).cpu().numpy()
+        side_of = model.sphere_side.cpu().numpy()
+        self.prims: dict[str, dict[str, torch.Tensor]] = {}
+        for i, side in enumerate(SIDES):
+            links = sorted(set(link_of[hand & (side_of == i)].tolist()))
+            rows = [(li, p) for li in links for p in kin.spec.link(kin.link_names[li]).collision]
+            if not rows:
+                raise ValueError(f"no hand collision primitives on the {side} side")
+            t = lambda x: torch.as_tensor(np.asarray(x, np.float64), dtype=model.dtype, device=model.device)  # noqa: E731
+            size = np.zeros((len(rows), 3))
+            for k, (_, p) in enumerate(rows):
+                size[k, :len(p.size)] = p.size
+            self.prims[side] = {"link": torch.as_tensor([li for li, _ in rows], dtype=torch.long, device=model.device),
+                                "pose": t([primitive_pose(p) for _, p in rows]),
+                                "kind": np.array([p.kind for _, p in rows]),
+                                "size": t(size)}
+
+    def clearance(self, q: np.ndarray, points: np.ndarray, sides) -> np.ndarray:
+        """(K,) least signed distance (m, negative = the point inside the shape) between the hand primitives
+        of ``sides`` and world points (M, 3) m, for 36-D configurations ``q`` (K, 36) rad; +inf without points."""
+        q = np.asarray(q, dtype=np.float64)
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        if q.ndim != 2 or q.shape[1] != 36:
+            raise ValueError(f"q must be (K, 36), got shape {q.shape}")
+        if not len(pts):
+            return np.full(len(q), np.inf)
+        m = self.model
+        p = torch.as_tensor(pts, dtype=m.dtype, device=m.device)
+        out = []
+        with torch.no_grad():
+            for start in range(0, len(q), self.CHUNK):
+                poses = m.kin.link_poses(torch.as_tensor(q[start:start + self.CHUNK], dtype=m.dtype, device=m.device))
+                out.append(torch.stack([self._side(poses, p, s) for s in sides]).amin(0))
+        return torch.cat(out).cpu().numpy().astype(np.float64) if out else np.zeros(0)
+
+    def _side(self, poses: torch.Tensor, p: torch.Tensor, side: str) -> torch.Tensor:
+        """(B,) least signed distance of one side's hand primitives to the points (M, 3)."""
+        prim = self.prims[side]
+        world = poses[:, prim["link"]] @ prim["pose"]  # (B, J, 4, 4) world-from-primitive
+        rot, trans = world[..., :3, :3], world[..., :3, 3]
+        local = (p[None, None] - trans[:, :, None]) @ rot  # (B, J, M, 3): R^T (p - t)
+        size = prim["size"]
+        dist = torch.empty(local.shape[:3], dtype=local.dtype, device=local.device)
+        kind = prim["kind"]
+        for name in ("sphere", "capsule", "box"):
+            sel = np.nonzero(kind == name)[0]
+            if not len(sel):
+                continue
+            x, sz = local[:, sel], size[sel][None, :, None]
+            if name == "box":
+                over = x.abs() - sz / 2
+                d = over.clamp(min=0).norm(dim=-1) + over.amax(-1).clamp(max=0)
+            else:
+                half = sz[..., 1] / 2 if name == "capsule" else torch.zeros_like(sz[..., 1])
+                axis = torch.zeros_like(x)
+                axis[..., 2] = torch.maximum(torch.minimum(x[..., 2], half), -half)
+                d = (x - axis).norm(dim=-1) - sz[..., 0]
+            dist[:, sel] = d
+        return dist.amin(-1).amin(-1)
 
 
 @dataclass
@@ -43,6 +127,19 @@ class GraspMotionPlanner:
     phase_cfg: PhaseConfig
     dt: float
     device: str = "cpu"
+    _shapes: HandShapes | None = field(default=None, init=False, repr=False)
+
+    def hand_clearance(self, q: np.ndarray, points: np.ndarray, sides, check: str) -> np.ndarray:
+        """(K,) least hand-object clearance (m) of ``sides``' hands at configurations (K, 36) for ``check``
+        (``approach`` / ``inward``): on the collision primitives when ``phases.hand_shape_checks`` names it,
+        else on the sphere model."""
+        from .planner import hand_object_clearance
+
+        if check in (self.phase_cfg.hand_shape_checks or []):
+            if self._shapes is None:
+                self._shapes = HandShapes(self.collision)
+            return self._shapes.clearance(q, points, sides)
+        return hand_object_clearance(self.collision, q, points, sides)
 
     def plan(self, kf: Keyframe, q_grasp: np.ndarray, points: np.ndarray
              ) -> tuple[ArmHandPlan | None, FailureReason | None, str]:
@@ -85,8 +182,6 @@ class GraspMotionPlanner:
         with several openings, or with ``phases.inward_hand_clearance`` set, the one whose commanded inward
         move keeps the moving hands' spheres farthest from the object points (world, m), first on ties;
         without either the clearance is not computed (inf). None when no back-off is reachable."""
-        from .planner import hand_object_clearance
-
         cfg = self.phase_cfg
         sides = list(kf.hands)
         measure = cfg.inward_hand_clearance is not None or len(cfg.open_fractions()) > 1
@@ -101,7 +196,7 @@ class GraspMotionPlanner:
             clearance = np.inf
             if measure:
                 rows = inward_rows(back.q, q_grasp, sides, cfg.pregrasp_steps_for(offset))
-                clearance = float(hand_object_clearance(self.collision, rows, points, sides).min())
+                clearance = float(self.hand_clearance(rows, points, sides, "inward").min())
             if best is None or clearance > best[2]:
                 best = (back.q, float(f), clearance)
         return best
@@ -112,8 +207,12 @@ class GraspMotionPlanner:
         from .planner import approach_checker, plan_joint_path, retime
 
         arm_idx = np.concatenate([np.arange(36)[hand_slices(s)[0]] for s in sides])
+        limit = self.phase_cfg.approach_hand_clearance
+        on_shapes = limit is not None and "approach" in (self.phase_cfg.hand_shape_checks or [])
         is_valid = approach_checker(self.collision, q_pre, arm_idx, points, self.ik_cfg.margins, sides,
-                                    self.phase_cfg.approach_hand_clearance)
+                                    None if on_shapes else limit)
+        if on_shapes:
+            is_valid = self._shape_checked(is_valid, q_pre, arm_idx, points, sides, limit)
         res = plan_joint_path(self.home[arm_idx], q_pre[arm_idx], self.limits[arm_idx, 0], self.limits[arm_idx, 1],
                               is_valid, self.planner_cfg)
         if not res.solved:
@@ -126,3 +225,18 @@ class GraspMotionPlanner:
             path[:, h] = (1 - frac) * self.home[h] + frac * q_pre[h]
         path[0] = self.home
         return retime(path, self.dt, self.planner_cfg.max_joint_vel, self.planner_cfg.max_joint_acc)
+
+    def _shape_checked(self, is_valid, q_fixed: np.ndarray, arm_idx: np.ndarray, points: np.ndarray, sides,
+                       limit: float):
+        """``is_valid`` over the joints ``arm_idx`` (others at ``q_fixed``) and the hands' collision primitives
+        at least ``limit`` m from the object points."""
+
+        def checked(arms: np.ndarray) -> np.ndarray:
+            ok = is_valid(arms)
+            if ok.any():
+                full = np.repeat(np.asarray(q_fixed, dtype=np.float64)[None], int(ok.sum()), 0)
+                full[:, arm_idx] = np.asarray(arms)[ok]
+                ok[ok] = self.hand_clearance(full, points, sides, "approach") >= limit
+            return ok
+
+        return checked

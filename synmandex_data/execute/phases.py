@@ -27,6 +27,9 @@ from synmandex_data.config import known_fields
 from synmandex_data.dataset.schema import Phase  # the per-frame phase ids stored in the dataset
 
 
+HAND_SHAPE_CHECKS = ("approach", "inward")
+
+
 class PhaseError(ValueError):
     """Bad phase configuration or inconsistent plan inputs."""
 
@@ -60,6 +63,11 @@ class PhaseConfig:
     """m: least clearance of the moving hands' spheres from the object points along the commanded inward move
     (back-off pose -> grasp wrist pose, fingers at the pre-grasp opening); a keyframe below it at every opening
     is not executed (None: no check, the generator's default)"""
+    hand_shape_checks: list[str] | None = None
+    """which hand clearances (``approach``: ``approach_hand_clearance``; ``inward``: ``inward_hand_clearance`` and
+    the choice among ``pregrasp_open_fractions``) are measured on the hands' collision primitives (the shapes PhysX
+    collides with; the sphere model under-covers the palm box by up to 18 mm, ``benchmarks/collision_coverage.py``)
+    instead of the sphere model (None: spheres for both, the generator's default)"""
 
     def open_fractions(self) -> list[float]:
         """The pre-grasp finger openings to try, ``pregrasp_open_fraction`` first, no repeats."""
@@ -99,6 +107,9 @@ class PhaseConfig:
                                                     or cfg.pregrasp_offset_step <= 0):
             raise PhaseError(f"phases.pregrasp_offset_max ({cfg.pregrasp_offset_max}) must be >= pregrasp_offset "
                              f"({cfg.pregrasp_offset}) and pregrasp_offset_step > 0 ({cfg.pregrasp_offset_step})")
+        bad = sorted(set(cfg.hand_shape_checks or []) - set(HAND_SHAPE_CHECKS))
+        if bad:
+            raise PhaseError(f"phases.hand_shape_checks entries must be in {HAND_SHAPE_CHECKS}, got {bad}")
         for name in ("approach_hand_clearance", "inward_hand_clearance"):
             if getattr(cfg, name) is not None and not np.isfinite(getattr(cfg, name)):
                 raise PhaseError(f"phases.{name} must be finite or null, got {getattr(cfg, name)}")
