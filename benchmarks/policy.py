@@ -112,9 +112,9 @@ def teacher_forced(args) -> int:
     full, _, _ = frames_batch(args.tf_dataset, args.frames)
     print(f"teacher-forced L2 on {len(full['action'])} frames of {args.tf_dataset}: hold state {hold_l2(full):.3f} rad")
     for ckpt in args.tf:
-        policy, _, trainer = load_policy(ckpt)
+        policy, _, trainer = load_policy(ckpt, weights=args.weights)
         policy.eval()
-        print(f"  {ckpt} (step {trainer.get('step')}): {chunk_l2(policy.predict_chunk(full), full):.3f} rad", flush=True)
+        print(f"  {ckpt} (step {trainer.get('step')}, {trainer['weights']} weights): {chunk_l2(policy.predict_chunk(full), full):.3f} rad", flush=True)
     return 0
 
 
@@ -163,6 +163,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--overfit", metavar="DATASET", help="learnability check on a dataset folder instead of timings")
     p.add_argument("--tf", nargs="*", metavar="CKPT", help="teacher-forced L2 of these checkpoints (needs --tf-dataset)")
     p.add_argument("--tf-dataset", metavar="DATASET")
+    p.add_argument("--weights", default="auto", choices=["auto", "raw", "ema"], help="--tf: which checkpoint weights")
     p.add_argument("--frames", type=int, default=128)
     p.add_argument("--steps", type=int, default=400)
     p.add_argument("--lr", type=float, default=1e-3)

@@ -11,6 +11,7 @@ num_envs: 2               # parallel worker envs (one process each on physx_cpu)
 execute_steps: 8          # actions executed from each 16-step chunk before re-observing
 max_steps: 200            # control steps per episode (20 Hz)
 action_mode: mode         # mode | mean | sample of the truncated normal
+weights: auto             # auto: the EMA weights when the checkpoint has them (train.ema_decay), else the trained ones | raw | ema
 reference_dataset: null   # dataset with demos of the evaluated objects: L2 action error, drift, open loop
 open_loop: false          # also replay the reference demos' actions (Table 11 diagnostic row)
 closed_loop: true         # false (with open_loop=true): the replay diagnostic only, no policy rollouts

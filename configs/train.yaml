@@ -28,6 +28,7 @@ train:
   lr_schedule: constant   # constant | cosine (linear warm-up, cosine decay to lr * min_lr_frac at the last step)
   warmup_steps: 0
   min_lr_frac: 0.1
+  ema_decay: null         # null/0: off; in (0, 1): EMA of the weights (warm-up min(decay, (1+t)/(10+t))), saved and used by eval.py
   loader: memory          # memory: columns read once into RAM; lerobot: LeRobotDataset.__getitem__ per sample
   stats_point_frames: 256 # frames whose clouds give the point normalization statistics
   num_threads: auto       # torch CPU threads: auto = half the cores; null = torch's default

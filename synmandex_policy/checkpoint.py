@@ -4,10 +4,13 @@ Layout (``FORMAT = "synmandex-policy/1"``)::
 
     format, policy_config (dict with "type"), model (state_dict, incl. the normalizer's statistics),
     dataset (DatasetInfo.to_dict() of the training set), trainer (epoch, step, history, ...),
-    optimizer / scaler state (optional, for resuming)
+    optimizer / scaler state (optional, for resuming),
+    ema (optional: {"decay", "updates", "model": state_dict} of :class:`~synmandex_policy.ema.WeightEMA`)
 
 Loading checks the format string, builds the registered config, and loads the state dict strictly;
-any mismatch raises :class:`CheckpointError` naming it.
+any mismatch raises :class:`CheckpointError` naming it. ``weights`` picks the trained (``"raw"``) or the
+EMA weights (``"ema"``); ``"auto"`` takes the EMA ones when the checkpoint has them (checkpoints written
+before EMA existed have none and load their trained weights).
 """
 from __future__ import annotations
 
@@ -19,9 +22,11 @@ import torch
 
 from synmandex_policy.config import PolicyConfigError, config_from_dict
 from synmandex_policy.data import DatasetInfo, DatasetMismatchError
+from synmandex_policy.ema import WeightEMA
 from synmandex_policy.model import ChunkPolicy
 
 FORMAT = "synmandex-policy/1"
+WEIGHTS = ("auto", "raw", "ema")
 
 
 class CheckpointError(ValueError):
@@ -29,8 +34,9 @@ class CheckpointError(ValueError):
 
 
 def save_checkpoint(path: str | Path, policy: ChunkPolicy, dataset: DatasetInfo, trainer: dict[str, Any] | None = None,
-                    optimizer: torch.optim.Optimizer | None = None, scaler: Any | None = None) -> Path:
-    """Write atomically (temp file + rename); returns ``path``."""
+                    optimizer: torch.optim.Optimizer | None = None, scaler: Any | None = None,
+                    ema: WeightEMA | None = None) -> Path:
+    """Write atomically (temp file + rename); returns ``path``. ``ema``: its shadow weights go in too."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload: dict[str, Any] = {
@@ -44,6 +50,8 @@ def save_checkpoint(path: str | Path, policy: ChunkPolicy, dataset: DatasetInfo,
         payload["optimizer"] = optimizer.state_dict()
     if scaler is not None:
         payload["scaler"] = scaler.state_dict()
+    if ema is not None:
+        payload["ema"] = ema.state_dict()
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     torch.save(payload, tmp)
     os.replace(tmp, path)
@@ -69,15 +77,30 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     return payload
 
 
-def policy_from_payload(payload: dict[str, Any], source: str = "checkpoint") -> ChunkPolicy:
-    """Build the registered policy of ``payload`` and load its weights strictly."""
+def select_weights(payload: dict[str, Any], weights: str = "auto", source: str = "checkpoint") -> tuple[dict, str]:
+    """``(state_dict, "raw" | "ema")``: the weights ``weights`` asks for (see the module docstring)."""
+    if weights not in WEIGHTS:
+        raise CheckpointError(f"{source}: weights must be one of {WEIGHTS}, got {weights!r}")
+    ema = payload.get("ema")
+    if weights == "ema" and ema is None:
+        raise CheckpointError(f"{source}: weights='ema' but the checkpoint has no EMA weights "
+                              f"(trained without train.ema_decay, or written before EMA existed)")
+    if ema is not None and weights != "raw":
+        if not isinstance(ema, dict) or not isinstance(ema.get("model"), dict):
+            raise CheckpointError(f"{source}: 'ema' entry has no 'model' state_dict")
+        return ema["model"], "ema"
+    return payload["model"], "raw"
+
+
+def policy_from_payload(payload: dict[str, Any], source: str = "checkpoint", weights: str = "auto") -> ChunkPolicy:
+    """Build the registered policy of ``payload`` and load its ``weights`` (:func:`select_weights`) strictly."""
     try:
         config = config_from_dict(payload["policy_config"])
     except (PolicyConfigError, TypeError) as err:
         raise CheckpointError(f"{source}: bad policy_config ({err})") from err
     policy = ChunkPolicy(config)
     own = policy.state_dict()
-    saved = payload["model"]
+    saved, _ = select_weights(payload, weights, source)
     missing = sorted(set(own) - set(saved))
     unexpected = sorted(set(saved) - set(own))
     if missing or unexpected:
@@ -93,10 +116,14 @@ def policy_from_payload(payload: dict[str, Any], source: str = "checkpoint") -> 
     return policy
 
 
-def load_policy(path: str | Path, device: str | torch.device = "cpu") -> tuple[ChunkPolicy, DatasetInfo, dict[str, Any]]:
-    """``(policy in eval mode on device, training DatasetInfo, trainer record)`` from a checkpoint."""
+def load_policy(path: str | Path, device: str | torch.device = "cpu",
+                weights: str = "auto") -> tuple[ChunkPolicy, DatasetInfo, dict[str, Any]]:
+    """``(policy in eval mode on device, training DatasetInfo, trainer record)`` from a checkpoint.
+
+    ``weights``: ``"auto"`` (EMA weights when present, else the trained ones), ``"raw"`` or ``"ema"``; the
+    trainer record's ``"weights"`` says which were loaded."""
     payload = read_checkpoint(path)
-    policy = policy_from_payload(payload, source=f"checkpoint {path}")
+    policy = policy_from_payload(payload, source=f"checkpoint {path}", weights=weights)
     try:
         info = DatasetInfo.from_dict(payload["dataset"], source=f"checkpoint {path} dataset")
     except DatasetMismatchError as err:
@@ -104,4 +131,6 @@ def load_policy(path: str | Path, device: str | torch.device = "cpu") -> tuple[C
     if len(info.joint_names) != policy.config.action_dim:
         raise CheckpointError(f"checkpoint {path}: {len(info.joint_names)} joint names but action_dim "
                               f"{policy.config.action_dim}")
-    return policy.to(device).eval(), info, dict(payload.get("trainer", {}))
+    trainer = dict(payload.get("trainer", {}))
+    trainer["weights"] = select_weights(payload, weights)[1]
+    return policy.to(device).eval(), info, trainer

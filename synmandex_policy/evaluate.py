@@ -53,6 +53,8 @@ class EvalConfig:
     execute_steps: int = 8
     max_steps: int = 200
     action_mode: str = "mode"
+    weights: str = "auto"
+    """which weights of the checkpoint: "auto" (the EMA ones when it has them, else the trained ones), "raw" or "ema"."""
     reference_dataset: str | None = None
     open_loop: bool = False
     closed_loop: bool = True
@@ -212,12 +214,12 @@ def evaluate(cfg: EvalConfig) -> dict[str, Any]:
         torch.set_num_threads(max(1, (os.cpu_count() or 2) // 2) if cfg.num_threads == "auto" else int(cfg.num_threads))
     if not (cfg.closed_loop or cfg.open_loop):
         raise EvaluationError("closed_loop=false needs open_loop=true: nothing would be evaluated")
-    policy, info, trainer = load_policy(cfg.checkpoint, device)
+    policy, info, trainer = load_policy(cfg.checkpoint, device, cfg.weights)
     _check_robot(info.joint_names)
     demos = load_demos(cfg.reference_dataset, info.joint_names) if cfg.reference_dataset else {}
     objects, pool = select_objects(cfg, demos)
     report: dict[str, Any] = {"config": asdict(cfg), "policy": policy.config.type,
-                              "trained_epochs": trainer.get("epoch")}
+                              "trained_epochs": trainer.get("epoch"), "weights": trainer["weights"]}
     episodes: dict[str, list[EpisodeResult]] = {}
     if cfg.closed_loop:
         jobs = closed_loop_jobs(cfg, objects, pool, demos)

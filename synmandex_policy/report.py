@@ -48,7 +48,7 @@ def markdown(report: dict[str, Any]) -> str:
     cfg = report["config"]
     where = f"objects of {cfg['object_dir']}" if cfg.get("object_dir") else f"{cfg['split']} split"
     lines = [f"# Evaluation: policy `{report['policy']}` ({where})", "",
-             f"checkpoint `{report['config']['checkpoint']}`, trained epochs {report.get('trained_epochs')}, "
+             f"checkpoint `{report['config']['checkpoint']}`, trained epochs {report.get('trained_epochs')}, weights {report.get('weights', 'raw')}, "
              f"execute {report['config']['execute_steps']} of each 16-step chunk, max {report['config']['max_steps']} "
              f"steps", "", "| protocol | episodes | success % | avg L2 (rad) | drift (rad) |", "|---|---|---|---|---|"]
     for key, label in (("closed_loop", "closed loop (receding horizon)"), ("open_loop", "open-loop demo replay")):

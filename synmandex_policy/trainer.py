@@ -4,7 +4,9 @@ Single process by default; under ``torchrun`` (``WORLD_SIZE > 1``) it runs data-
 CUDA, gloo on CPU): each rank reads its shard of every epoch (``DistributedSampler``), rank 0 writes
 checkpoints, the loss curve and the summary. Checkpoints: ``<out_dir>/checkpoints/last.pt`` every
 ``checkpoint_every`` epochs and at the end (optionally ``epoch_XXX.pt`` too); ``resume=True`` continues
-from ``last.pt`` (model, optimizer, scaler, epoch, step, history, RNG).
+from ``last.pt`` (model, optimizer, scaler, EMA, epoch, step, history, RNG). ``ema_decay``: an exponential moving
+average of the weights (:mod:`synmandex_policy.ema`) is kept and saved beside them; it consumes no RNG, so the
+trained weights are the same with or without it.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from synmandex_policy.checkpoint import read_checkpoint, save_checkpoint
 from synmandex_policy.config import PolicyConfig
 from synmandex_policy.data import (DatasetInfo, InMemoryChunks, check_compatible, collate, open_dataset,
                                    stats_arrays)
+from synmandex_policy.ema import WeightEMA
 from synmandex_policy.model import ChunkPolicy
 from synmandex_policy.processor import compute_stats
 from synmandex_policy.tracking import LossLog, RunLogger
@@ -63,6 +66,9 @@ class TrainConfig:
     decay to ``lr * min_lr_frac`` at the run's last step (``max_steps``, else ``epochs`` x batches per epoch)"""
     warmup_steps: int = 0
     min_lr_frac: float = 0.1
+    ema_decay: float | None = None
+    """None / 0: off. In (0, 1): keep an EMA of the weights (warm-up ``min(decay, (1+t)/(10+t))``), saved in the
+    checkpoint as ``ema`` and used by ``eval.py`` (``weights=auto``)"""
     loader: str = "memory"
     """"memory": the policy's columns read once into RAM (:class:`InMemoryChunks`); "lerobot": per-sample
     ``LeRobotDataset.__getitem__`` (for datasets larger than RAM; ~20 ms per 2048-point sample here)"""
@@ -179,7 +185,8 @@ def build_policy(policy_cfg: PolicyConfig, ds, info: DatasetInfo, cfg: TrainConf
     return ChunkPolicy(policy_cfg, stats)
 
 
-def _resume(path: Path, policy: ChunkPolicy, info: DatasetInfo, optimizer, scaler) -> dict[str, Any]:
+def _resume(path: Path, policy: ChunkPolicy, info: DatasetInfo, optimizer, scaler,
+            ema: WeightEMA | None = None) -> dict[str, Any]:
     payload = read_checkpoint(path)
     if payload["policy_config"] != policy.config.to_dict():
         diff = sorted(k for k in set(payload["policy_config"]) | set(policy.config.to_dict())
@@ -191,6 +198,11 @@ def _resume(path: Path, policy: ChunkPolicy, info: DatasetInfo, optimizer, scale
         optimizer.load_state_dict(payload["optimizer"])
     if scaler is not None and "scaler" in payload:
         scaler.load_state_dict(payload["scaler"])
+    if (ema is None) != ("ema" not in payload):
+        raise TrainingError(f"resume {path}: the checkpoint {'has' if 'ema' in payload else 'has no'} EMA weights "
+                            f"but this run has ema_decay={None if ema is None else ema.decay}")
+    if ema is not None:
+        ema.load_state_dict(payload["ema"], source=f"resume {path}")
     trainer = dict(payload.get("trainer", {}))
     if "torch_rng" in trainer:
         torch.set_rng_state(trainer["torch_rng"])
@@ -214,12 +226,13 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
     use_amp = bool(cfg.amp) and device.type == "cuda"
     amp_dtype = {"bfloat16": torch.bfloat16, "float16": torch.float16}[cfg.amp_dtype]
     scaler = torch.amp.GradScaler("cuda") if use_amp and amp_dtype == torch.float16 else None
+    ema = WeightEMA(policy, cfg.ema_decay) if cfg.ema_decay else None
     state = {"epoch": 0, "step": 0, "history": [], "step_losses": []}
     last = ckpt_dir / "last.pt"
     if last.is_file() and not cfg.resume:
         raise TrainingError(f"{last} exists: pass resume=True to continue that run, or choose another out_dir")
     if cfg.resume and last.is_file():
-        state.update(_resume(last, policy, info, optimizer, scaler))
+        state.update(_resume(last, policy, info, optimizer, scaler, ema))
     model: nn.Module = _LossModule(policy)
     if d.world > 1:
         model = nn.parallel.DistributedDataParallel(model, device_ids=[device.index] if device.type == "cuda" else None)
@@ -263,6 +276,8 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
                 loss.backward()
                 grad_norm = nn.utils.clip_grad_norm_(policy.parameters(), cfg.grad_clip)
                 optimizer.step()
+            if ema is not None:
+                ema.update(policy)
             step += 1
             n = len(batch["action"])
             samples += n * d.world
@@ -286,9 +301,9 @@ def train(policy_cfg: PolicyConfig, cfg: TrainConfig) -> TrainResult:
         if d.main and (epoch % cfg.checkpoint_every == 0 or epoch >= cfg.epochs or stop):
             trainer_state = {"epoch": epoch, "step": step, "history": losses.history, "step_losses": losses.steps,
                              "torch_rng": torch.get_rng_state(), "world_size": d.world}
-            save_checkpoint(last, policy, info, trainer_state, optimizer, scaler)
+            save_checkpoint(last, policy, info, trainer_state, optimizer, scaler, ema)
             if cfg.keep_epoch_checkpoints:
-                save_checkpoint(ckpt_dir / f"epoch_{epoch:03d}.pt", policy, info, trainer_state)
+                save_checkpoint(ckpt_dir / f"epoch_{epoch:03d}.pt", policy, info, trainer_state, ema=ema)
             root = Path(cfg.dataset_root).resolve()
             losses.plot(out / "loss_curve.png", title=f"{policy_cfg.type} on {root.parent.name}/{root.name}, "
                                                         f"{len(ds)} frames, batch {cfg.batch_size} x {d.world}")
