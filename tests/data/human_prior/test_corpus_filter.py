@@ -135,3 +135,103 @@ def test_filter_keeps_what_refines_to_force_closure_and_drops_far_and_penetratin
     top = max(out[i]["g1"] for i in kept_idx)
     strict = _run(root, meshes, corpus, "strict", {**keep, "min_g1": top}, ("seed_filter.repair=false",))
     assert strict["kept"] == 0 and not (root / "strict" / "001_can.npz").exists()
+
+
+# ----------------------------------------------------------------------------------------- rekeep_from
+def _record(i: int, side: str = "right", grasp_type: str = "power_wrap"):
+    """A record told apart by its wrist position (x = i cm)."""
+    from synmandex_data.human_prior.records import HumanPreGrasp
+
+    return HumanPreGrasp(object_id="toy_000", side=side, grasp_type=grasp_type, hand_role="single",
+                         approach_dir=np.array([0.0, 0.0, -1.0]), wrist_pos=np.array([0.01 * i, 0.0, 0.1]),
+                         wrist_rot=np.eye(3), theta=np.zeros(20), keypoints=np.zeros((21, 3)) + 0.01 * i)
+
+
+# (fc, g1, palm_from_human_mm, seed_passed) of toy_000's right records 0-5; record 6 is a left one,
+# untested (the finished run had no left hand).
+TOY = [(True, 0.005, 30.0, True), (True, 0.030, 40.0, True), (False, 0.0, 20.0, True),
+       (True, 0.050, 30.0, False), (True, 0.025, 80.0, True), (True, 0.100, 10.0, True)]
+
+
+@pytest.fixture()
+def finished_run(tmp_path):
+    """A corpus of one object (7 records) and a finished filter run on it (keep min_g1 = 0, right
+    hand only): its outcome json, kept npz and summary.json, as FilterJob / filter_corpus write them."""
+    from dataclasses import asdict
+
+    from synmandex_data.human_prior.corpus_filter import RecordOutcome, outcome_kept, summarize_filter
+    from synmandex_data.runner import write_json
+
+    corpus, src = tmp_path / "corpus", tmp_path / "fc"
+    records = [_record(i) for i in range(len(TOY))] + [_record(len(TOY), side="left")]
+    save_records(corpus / "toy_000.npz", records)
+    cfg = CorpusFilterConfig.from_dict({"hands": {"right": "xhand_right"}})
+    outcomes = []
+    for i, r in enumerate(records):
+        base = dict(index=i, side=r.side, grasp_type=r.grasp_type, hand_role=r.hand_role, pair_id=-1)
+        if i < len(TOY):
+            fc, g1, move, passed = TOY[i]
+            f = dict(fc=fc, g1=g1, palm_from_human_mm=move, seed_passed=passed)
+            outcomes.append(RecordOutcome(**base, tested=True, kept=outcome_kept(cfg, r.side, -1, f), **f))
+        else:
+            outcomes.append(RecordOutcome(**base, tested=False, kept=False))
+    kept = [r for r, o in zip(records, outcomes) if o.kept]
+    assert [o.index for o in outcomes if o.kept] == [0, 1, 4, 5]  # min_g1 = 0: FC and seed passed
+    save_records(src / "toy_000.npz", kept)
+    write_json(src / "toy_000.json", {"object_id": "toy_000", "class_name": "toy", "records": len(records),
+                                      "kept": len(kept), "seconds": 1.0, "outcomes": [asdict(o) for o in outcomes]})
+    write_json(src / "summary.json", {**summarize_filter(src), "config": asdict(cfg)})
+    return tmp_path, corpus, src, records
+
+
+def _rekeep(root, corpus, src, out: str, keep: dict, **filt) -> dict:
+    return filter_corpus({"corpus": str(corpus), "rekeep_from": str(src), "out_dir": str(root / out),
+                          "filter": {"hands": {"right": "xhand_right"}, "keep": keep, **filt}})
+
+
+def _kept_x_cm(path) -> list[int]:
+    return [int(round(100 * r.wrist_pos[0])) for r in load_records(path)]
+
+
+def test_rekeep_applies_the_new_rule_to_the_finished_outcomes(finished_run) -> None:
+    root, corpus, src, records = finished_run
+    before = (src / "toy_000.json").read_text()
+    s = _rekeep(root, corpus, src, "g02", {"min_g1": 0.02})
+    # G1 > 0.02, FC and seed passed: records 1, 4, 5 (0 is below, 2 not FC, 3 failed the seed filter, 6 untested).
+    assert _kept_x_cm(root / "g02" / "toy_000.npz") == [1, 4, 5]
+    st = json.loads((root / "g02" / "toy_000.json").read_text())
+    assert [o["index"] for o in st["outcomes"] if o["kept"]] == [1, 4, 5] and st["kept"] == 3
+    assert [o["g1"] for o in st["outcomes"][:len(TOY)]] == [t[1] for t in TOY]  # outcomes carried over unchanged
+    assert s["kept"] == 3 and s["records"] == len(records) and s["rekeep_from"] == str(src)
+    assert s["config"]["keep"]["min_g1"] == 0.02
+    assert (src / "toy_000.json").read_text() == before  # the finished run is left as it was
+    # A palm bound drops record 4 (80 mm from the human pose); a threshold above every G1 keeps nothing.
+    _rekeep(root, corpus, src, "g02", {"min_g1": 0.02, "max_palm_move": 0.05})
+    assert _kept_x_cm(root / "g02" / "toy_000.npz") == [1, 5]
+    s = _rekeep(root, corpus, src, "g02", {"min_g1": 0.1})
+    assert s["kept"] == 0 and not (root / "g02" / "toy_000.npz").exists()  # the earlier npz is gone too
+    # The seed filter ignored: record 3 comes back.
+    _rekeep(root, corpus, src, "nofilter", {"min_g1": 0.02, "seed_filter": False})
+    assert _kept_x_cm(root / "nofilter" / "toy_000.npz") == [1, 3, 4, 5]
+
+
+def test_rekeep_refuses_what_it_cannot_judge(finished_run) -> None:
+    root, corpus, src, records = finished_run
+    with pytest.raises(CorpusFilterError, match="only filter.keep"):
+        _rekeep(root, corpus, src, "x", {"min_g1": 0.02}, refine=["optimizer.steps=10"])
+    with pytest.raises(CorpusFilterError, match="only filter.keep"):  # left records were never tested
+        filter_corpus({"corpus": str(corpus), "rekeep_from": str(src), "out_dir": str(root / "x"), "filter": {}})
+    with pytest.raises(CorpusFilterError, match="differ from rekeep_from"):
+        filter_corpus({"corpus": str(corpus), "rekeep_from": str(src), "out_dir": str(src),
+                       "filter": {"hands": {"right": "xhand_right"}}})
+    other = root / "other"  # a corpus whose records are not the ones the outcomes describe
+    save_records(other / "toy_000.npz", [_record(i, grasp_type="tripod") for i in range(len(records))])
+    with pytest.raises(CorpusFilterError, match="not of the records"):
+        _rekeep(root, other, src, "x", {"min_g1": 0.02})
+    st = json.loads((src / "toy_000.json").read_text())  # an outcome file from before palm_from_human_mm existed
+    for o in st["outcomes"]:
+        o.pop("palm_from_human_mm")
+    (src / "toy_000.json").write_text(json.dumps(st))
+    assert _rekeep(root, corpus, src, "y", {"min_g1": 0.02})["kept"] == 3
+    with pytest.raises(CorpusFilterError, match="palm_from_human_mm"):
+        _rekeep(root, corpus, src, "y", {"min_g1": 0.02, "max_palm_move": 0.05})
