@@ -67,6 +67,10 @@ class PolicyConfig:
     overfit below ~1.3 rad teacher-forced L2 (see docs/policy_summary.md)"""
     state_in_queries: bool = False
     """queries readout with ``use_state``: also add the joint-state feature to every action query"""
+    pool_in_queries: bool = False
+    """queries readout: also add ``Linear(LayerNorm(max over the point tokens))`` (the global feature the pooled
+    readout maps through its MLP) to every action query, so the queries start from the whole cloud's summary
+    instead of having to gather it by attention"""
     loc_param: str = "state"
     """where the truncated normal's location comes from: ``"state"``: normalized current joint state plus a learned
     offset (the head predicts the motion; zero output holds the current pose), ``"absolute"``: the head predicts the
@@ -115,6 +119,8 @@ class PolicyConfig:
             raise PolicyConfigError(f"policy {self.type}: min_scale and action_std_floor must be > 0")
         if not self.levels:
             raise PolicyConfigError(f"policy {self.type}: needs at least one set-abstraction level")
+        if self.pool_in_queries and self.readout != "queries":
+            raise PolicyConfigError(f"policy {self.type}: pool_in_queries needs readout='queries', got {self.readout!r}")
         if self.levels[0].npoint > self.num_points:
             raise PolicyConfigError(f"policy {self.type}: first level samples {self.levels[0].npoint} centres from "
                                     f"{self.num_points} points")

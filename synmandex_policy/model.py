@@ -64,6 +64,7 @@ class ChunkPolicy(nn.Module):
             self.readout = ActionQueryReadout(d, config.horizon, config.readout_layers, config.num_heads)
         else:
             self.readout = PooledReadout(d, config.horizon, config.pooled_hidden, extra_dim=d if config.use_state else 0)
+        self.pool_query = (nn.Sequential(nn.LayerNorm(d), nn.Linear(d, d)) if config.pool_in_queries else None)
         self.head = nn.Linear(d, 2 * config.action_dim)
         nn.init.zeros_(self.head.weight)  # start at the mean action with unit normalized scale
         nn.init.zeros_(self.head.bias)
@@ -94,13 +95,15 @@ class ChunkPolicy(nn.Module):
         feats = F.one_hot(seg.clamp(0, NUM_SEGMENTS - 1), NUM_SEGMENTS).to(centred.dtype)
         centres, point_feats = self.encoder(centred, feats)
         tokens = self.token_proj(point_feats) + self.pos_embed(self.normalizer.scale_points(centres))
+        pool_bias = self.pool_query(tokens.amax(dim=1)) if self.pool_query is not None else None
         if self.state_proj is None:
-            latents = self.readout(tokens)
+            latents = self.readout(tokens, query_bias=pool_bias) if cfg.readout == "queries" else self.readout(tokens)
         else:
             state = self.state_proj(self.normalizer.norm_state(batch[STATE_KEY].float()))
             if cfg.readout == "queries":  # one more point-side token: queries read it, like the points
+                bias = [b for b in (state if cfg.state_in_queries else None, pool_bias) if b is not None]
                 latents = self.readout(torch.cat([tokens, state.unsqueeze(1)], dim=1),
-                                       query_bias=state if cfg.state_in_queries else None)
+                                       query_bias=sum(bias) if bias else None)
             else:  # pooled: beside the max-pooled point feature
                 latents = self.readout(tokens, extra=state)
         raw = self.head(latents).float()

@@ -259,3 +259,32 @@ def test_scene_only_refuses_robot_awareness_and_old_configs_stay_absolute(tiny_p
     old = make_config("pointnet", **tiny_policy).to_dict()
     del old["loc_param"]  # a checkpoint written before the option: its head predicted absolute locations
     assert config_from_dict(old).loc_param == "absolute"
+
+
+@pytest.mark.parametrize("state_in_queries", [False, True])
+def test_pool_in_queries_adds_the_pooled_feature_to_every_query(state_in_queries, tiny_policy):
+    """``pool_in_queries``: every query gets ``Linear(LayerNorm(max over the point tokens))`` added; with that map
+    zeroed the policy is the plain queries policy with the same weights, and the map gets gradient."""
+    torch.manual_seed(0)
+    kw = dict(state_in_queries=state_in_queries, **tiny_policy)
+    pooled_q = _with_head(ChunkPolicy(make_config("pointnet", pool_in_queries=True, **kw), toy_stats()), None).eval()
+    plain = ChunkPolicy(make_config("pointnet", **kw), toy_stats()).eval()
+    plain.load_state_dict({k: v for k, v in pooled_q.state_dict().items() if not k.startswith("pool_query.")})
+    batch = toy_batch()
+    with torch.no_grad():
+        differs = (pooled_q(batch)[0] - plain(batch)[0]).abs().max()
+        linear = pooled_q.pool_query[1]
+        linear.weight.zero_()
+        linear.bias.zero_()
+        same = (pooled_q(batch)[0] - plain(batch)[0]).abs().max()
+    assert float(differs) > 1e-3 and float(same) < 1e-6
+    torch.nn.init.normal_(linear.weight, std=0.1)
+    pooled_q.train()
+    batch["action"] = torch.randn(2, 16, 36) * 0.3
+    pooled_q.loss(batch)[0].backward()
+    assert float(linear.weight.grad.abs().sum()) > 0 and float(pooled_q.pool_query[0].weight.grad.abs().sum()) > 0
+    with pytest.raises(PolicyConfigError, match="pool_in_queries needs readout='queries'"):
+        make_config("pooled", pool_in_queries=True)
+    old = make_config("pointnet", **tiny_policy).to_dict()
+    del old["pool_in_queries"]  # checkpoints written before the option: no pooled feature in the queries
+    assert config_from_dict(old).pool_in_queries is False
