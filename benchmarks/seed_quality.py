@@ -177,7 +177,7 @@ def evaluate_seeds(asset, source: str, seeds: list, models, rcfg, obj, rng_seed:
     init = prepare_seeds(seeds_to_tensors(seeds, models), models, obj, cfg.init_seeds)
     raw = raw if raw is not None else score_unrefined(asset, models, rcfg, "cpu", seeds)
     res = refine_object(asset, models, cfg, torch.device("cpu"), seeds=None if source == "random" else seeds,
-                        rng_seed=rng_seed)
+                        rng_seed=rng_seed, obj=obj)  # obj: built once per object (evaluate_object), not again here
     final = seeds_to_tensors([RobotSeed(g.poses, g.provenance) for g in res.grasps], models)
     # Two hands: per-seed figures averaged over the hands (below_table: either hand), normals of the first.
     geo = _combine([seed_geometry(models[s], obj, *init[s]) for s in models])
