@@ -131,3 +131,124 @@ def test_open_fractions_start_with_the_configured_one_and_are_checked():
         PhaseConfig.from_dict({"pregrasp_open_fractions": [1.5]})
     with pytest.raises(PhaseError, match="inward_hand_clearance"):
         PhaseConfig.from_dict({"inward_hand_clearance": float("nan")})
+
+
+# ------------------------------------------------------------------ hand clearances on the collision primitives
+def _palm_box(model, q: np.ndarray, side: str = "right") -> tuple[np.ndarray, np.ndarray]:
+    """(world-from-box (4, 4), full edge lengths (3,)) of the palm's collision box at configuration ``q`` (36,)."""
+    from synmandex_envs.robots.geometry import primitive_pose
+
+    name = f"{side}_hand_link"
+    (prim,) = model.kin.spec.link(name).collision
+    assert prim.kind == "box"
+    pose = model.kin.link_poses(torch.as_tensor(q[None], dtype=model.dtype))[0, model.kin.link_index(name)]
+    return pose.numpy().astype(np.float64) @ primitive_pose(prim), np.asarray(prim.size, dtype=np.float64)
+
+
+def _corners(box: np.ndarray, size: np.ndarray, out: float) -> np.ndarray:
+    """(8, 3) world points ``out`` m beyond the box corners along their diagonals."""
+    signs = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)], dtype=np.float64)
+    local = signs * size / 2 + out * signs / np.sqrt(3)
+    return local @ box[:3, :3].T + box[:3, 3]
+
+
+def test_hand_shapes_measure_the_palm_box_exactly_where_the_spheres_under_cover_it():
+    """Points 5 mm beyond the palm box's corners are 5 mm from the hand's shapes, while the sphere model puts them
+    more than 1.5 cm away (the corners stand ~18 mm outside its spheres); a point on a face is 3 mm off both ways
+    round; the box centre is half the thickness inside."""
+    from synmandex_data.execute.grasp_motion import HandShapes
+
+    model = RobotSphereModel(device="cpu")
+    shapes, q = HandShapes(model), arm_home_pose()
+    box, size = _palm_box(model, q)
+    corners = _corners(box, size, 0.005)
+    exact = np.array([shapes.clearance(q[None], p[None], ["right"])[0] for p in corners])
+    spheres = np.array([hand_object_clearance(model, q[None], p[None], ["right"])[0] for p in corners])
+    far = spheres > 0.01  # corners away from the fingers, whose capsules may be nearer
+    assert far.sum() >= 4
+    np.testing.assert_allclose(exact[far], 0.005, atol=1e-5)
+    assert spheres[far].min() > 0.015
+    face = box[:3, :3] @ np.array([0.0, size[1] / 2 + 0.003, 0.0]) + box[:3, 3]
+    np.testing.assert_allclose(shapes.clearance(q[None], face[None], ["right"]), 0.003, atol=1e-5)
+    np.testing.assert_allclose(shapes.clearance(q[None], box[:3, 3][None], ["right"]), -size.min() / 2, atol=1e-5)
+    assert np.isinf(shapes.clearance(q[None], np.zeros((0, 3)), ["right"])).all()
+
+
+def test_hand_shapes_contain_the_sphere_model():
+    """The spheres lie inside the primitives they were fitted to, so the primitives' clearance is never larger than
+    the spheres' (random configurations and points, both hands, several chunks)."""
+    from synmandex_data.execute.grasp_motion import HandShapes
+
+    model = RobotSphereModel(device="cpu")
+    rng = np.random.default_rng(0)
+    q = rng.uniform(model.kin.lower.numpy(), model.kin.upper.numpy(), (300, 36))
+    pts = rng.normal(0.0, 0.3, (200, 3))
+    exact = HandShapes(model).clearance(q, pts, ["left", "right"])
+    spheres = hand_object_clearance(model, q, pts, ["left", "right"])
+    assert exact.shape == (300,) and (exact <= spheres + 1e-5).all()
+    assert (spheres - exact).max() > 0.01
+
+
+def test_shape_checked_approach_rejects_a_pre_grasp_whose_palm_box_corner_is_at_the_object(solved):
+    """Object points 5 mm beyond a palm box corner at the pre-grasp pose: the sphere model sees them >= 1 cm away and
+    plans the approach (generator default); with ``hand_shape_checks: [approach]`` the 1 cm approach clearance is
+    measured on the box, so the pre-grasp is invalid; on harmless points the shape-checked approach keeps every
+    primitive >= 1 cm off them."""
+    from synmandex_data.execute.grasp_motion import HandShapes
+
+    kf, q, ik = solved
+    base = _planner(ik, approach_hand_clearance=0.01)
+    q_back = base.inward_start(kf, q, 0.06, np.zeros((0, 3)))[0]
+    corners = _corners(*_palm_box(base.collision, q_back), 0.005)
+    shapes = HandShapes(base.collision)
+    clear = [(hand_object_clearance(base.collision, q_back[None], p[None], ["right"])[0],
+              shapes.clearance(q_back[None], p[None], ["right"])[0]) for p in corners]
+    pick = int(np.argmax([c[0] for c in clear]))
+    pts = corners[pick][None] + np.random.default_rng(3).normal(0.0, 0.0005, (8, 3))
+    assert hand_object_clearance(base.collision, q_back[None], pts, ["right"])[0] >= 0.01  # the premise
+    plan, failure, _ = base.plan(kf, q, pts)
+    assert failure is None
+    checked = _planner(ik, approach_hand_clearance=0.01, hand_shape_checks=["approach"])
+    plan, failure, stage = checked.plan(kf, q, pts)
+    assert plan is None and failure == FailureReason.arm_collision and stage == "approach_plan"
+    palm = kf.hands["right"].palm_centre()
+    pts = palm + np.random.default_rng(0).normal(0.0, 0.01, (64, 3)) - np.array([0, 0, 0.04])
+    plan, failure, _ = _planner(ik, approach_hand_clearance=0.01, hand_shape_checks=["approach"],
+                                pregrasp_offset_max=0.12).plan(kf, q, pts)
+    assert failure is None
+    approach = plan.actions[plan.phase == Phase.APPROACH].astype(np.float64)
+    assert shapes.clearance(approach, pts, ["right"]).min() >= 0.01 - 1e-5
+
+
+def test_shape_checked_inward_move_reports_and_checks_the_primitives_clearance(solved):
+    """Object points 5 mm beyond a palm box corner at the grasp (the end of the inward move): with
+    ``hand_shape_checks: [inward]`` the plan's inward clearance is the primitives' along its own pregrasp rows,
+    about 5 mm, more than 1 cm below the spheres', and the inward check rejects on it where the spheres would pass."""
+    from synmandex_data.execute.grasp_motion import HandShapes
+
+    kf, q, ik = solved
+    model = RobotSphereModel(device="cpu")
+    corners = _corners(*_palm_box(model, q), 0.005)
+    pick = int(np.argmax([hand_object_clearance(model, q[None], p[None], ["right"])[0] for p in corners]))
+    pts = corners[pick][None] + np.random.default_rng(4).normal(0.0, 0.0005, (8, 3))
+    planner = _planner(ik, inward_hand_clearance=-0.05, hand_shape_checks=["inward"])
+    plan, failure, _ = planner.plan(kf, q, pts)
+    assert failure is None
+    rows = plan.actions[plan.boundaries["pregrasp"]:plan.boundaries["close"]].astype(np.float64)
+    used = plan.waypoints["inward_hand_clearance"][0]
+    np.testing.assert_allclose(used, HandShapes(planner.collision).clearance(rows, pts, ["right"]).min(), atol=1e-5)
+    spheres = hand_object_clearance(planner.collision, rows, pts, ["right"]).min()
+    assert used < 0.007 and spheres > used + 0.01
+    limit = float(used) + 0.002
+    plan, failure, stage = _planner(ik, inward_hand_clearance=limit, hand_shape_checks=["inward"]).plan(kf, q, pts)
+    assert plan is None and stage == "inward_plan"
+    plan, failure, stage = _planner(ik, inward_hand_clearance=limit).plan(kf, q, pts)
+    assert failure is None and plan.waypoints["inward_hand_clearance"][0] > limit
+
+
+def test_hand_shape_checks_are_validated():
+    from synmandex_data.execute.phases import PhaseError
+
+    assert PhaseConfig.from_dict({"hand_shape_checks": ["approach", "inward"]}).hand_shape_checks == ["approach", "inward"]
+    with pytest.raises(PhaseError, match="hand_shape_checks"):
+        PhaseConfig.from_dict({"hand_shape_checks": ["lift"]})
