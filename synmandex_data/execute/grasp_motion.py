@@ -20,7 +20,10 @@ The hand clearances of steps 3-4 (``phases.approach_hand_clearance``, ``phases.i
 choice among ``phases.pregrasp_open_fractions``) are the sphere model's by default; with ``phases.hand_shape_checks``
 they are measured on the hands' collision primitives instead (:class:`HandShapes`: the boxes / capsules the robot
 URDF gives PhysX). The spheres under-cover the palm box: its edges and corners stand up to 18 mm outside them
-(``benchmarks/collision_coverage.py``).
+(``benchmarks/collision_coverage.py``). With ``phases.approach_hand_hand_clearance`` the two moving hands' spheres are
+also kept that far apart along the approach (the sphere model leaves hand-hand pairs to the grasp stage): traced, the
+approach-phase disturbances were the two thumbs colliding on the way in, the soft finger drives deflecting a thumb
+0.5 rad into the object (docs/tasks_summary.md section 10).
 """
 from __future__ import annotations
 
@@ -111,6 +114,21 @@ class HandShapes:
                 d = (x - axis).norm(dim=-1) - sz[..., 0]
             dist[:, sel] = d
         return dist.amin(-1).amin(-1)
+
+
+def hand_hand_clearance(model, q: np.ndarray) -> np.ndarray:
+    """(K,) least clearance (m, negative = overlap) between the left and the right hand's spheres (palm + fingers)
+    of a :class:`~.collision.RobotSphereModel` at 36-D configurations ``q`` (K, 36) rad."""
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim != 2 or q.shape[1] != 36:
+        raise ValueError(f"q must be (K, 36), got shape {q.shape}")
+    hand = ~model.sphere_is_arm
+    left = torch.nonzero(hand & (model.sphere_side == 0)).flatten()
+    right = torch.nonzero(hand & (model.sphere_side == 1)).flatten()
+    with torch.no_grad():
+        c = model.spheres(torch.as_tensor(q, dtype=model.dtype, device=model.device))
+        d = torch.cdist(c[:, left], c[:, right]) - model.radii[left][:, None] - model.radii[right][None, :]
+    return d.flatten(1).amin(1).cpu().numpy().astype(np.float64)
 
 
 @dataclass
@@ -213,6 +231,9 @@ class GraspMotionPlanner:
                                     None if on_shapes else limit)
         if on_shapes:
             is_valid = self._shape_checked(is_valid, q_pre, arm_idx, points, sides, limit)
+        apart = self.phase_cfg.approach_hand_hand_clearance if len(sides) == 2 else None
+        if apart is not None:
+            is_valid = self._hands_apart(is_valid, q_pre, arm_idx, apart)
         res = plan_joint_path(self.home[arm_idx], q_pre[arm_idx], self.limits[arm_idx, 0], self.limits[arm_idx, 1],
                               is_valid, self.planner_cfg)
         if not res.solved:
@@ -224,7 +245,24 @@ class GraspMotionPlanner:
             h = hand_slices(s)[1]
             path[:, h] = (1 - frac) * self.home[h] + frac * q_pre[h]
         path[0] = self.home
-        return retime(path, self.dt, self.planner_cfg.max_joint_vel, self.planner_cfg.max_joint_acc)
+        rows = retime(path, self.dt, self.planner_cfg.max_joint_vel, self.planner_cfg.max_joint_acc)
+        if apart is not None and hand_hand_clearance(self.collision, rows).min() < apart:
+            return None  # the executed rows move the fingers from home to the pre-grasp shape: checked too
+        return rows
+
+    def _hands_apart(self, is_valid, q_fixed: np.ndarray, arm_idx: np.ndarray, limit: float):
+        """``is_valid`` over the joints ``arm_idx`` (others at ``q_fixed``) and the two hands' spheres at least
+        ``limit`` m apart."""
+
+        def checked(arms: np.ndarray) -> np.ndarray:
+            ok = is_valid(arms)
+            if ok.any():
+                full = np.repeat(np.asarray(q_fixed, dtype=np.float64)[None], int(ok.sum()), 0)
+                full[:, arm_idx] = np.asarray(arms)[ok]
+                ok[ok] = hand_hand_clearance(self.collision, full) >= limit
+            return ok
+
+        return checked
 
     def _shape_checked(self, is_valid, q_fixed: np.ndarray, arm_idx: np.ndarray, points: np.ndarray, sides,
                        limit: float):

@@ -63,6 +63,10 @@ class PhaseConfig:
     """m: least clearance of the moving hands' spheres from the object points along the commanded inward move
     (back-off pose -> grasp wrist pose, fingers at the pre-grasp opening); a keyframe below it at every opening
     is not executed (None: no check, the generator's default)"""
+    approach_hand_hand_clearance: float | None = None
+    """m: least clearance between the two moving hands' spheres along a two-hand approach, checked in the planner and
+    on the executed rows (the sphere model leaves hand-hand pairs out; traced, the thumbs collided on the way in and
+    one was pushed into the object) (None: no check, the generator's default)"""
     hand_shape_checks: list[str] | None = None
     """which hand clearances (``approach``: ``approach_hand_clearance``; ``inward``: ``inward_hand_clearance`` and
     the choice among ``pregrasp_open_fractions``) are measured on the hands' collision primitives (the shapes PhysX
@@ -110,7 +114,7 @@ class PhaseConfig:
         bad = sorted(set(cfg.hand_shape_checks or []) - set(HAND_SHAPE_CHECKS))
         if bad:
             raise PhaseError(f"phases.hand_shape_checks entries must be in {HAND_SHAPE_CHECKS}, got {bad}")
-        for name in ("approach_hand_clearance", "inward_hand_clearance"):
+        for name in ("approach_hand_clearance", "inward_hand_clearance", "approach_hand_hand_clearance"):
             if getattr(cfg, name) is not None and not np.isfinite(getattr(cfg, name)):
                 raise PhaseError(f"phases.{name} must be finite or null, got {getattr(cfg, name)}")
         return cfg
