@@ -252,3 +252,55 @@ def test_hand_shape_checks_are_validated():
     assert PhaseConfig.from_dict({"hand_shape_checks": ["approach", "inward"]}).hand_shape_checks == ["approach", "inward"]
     with pytest.raises(PhaseError, match="hand_shape_checks"):
         PhaseConfig.from_dict({"hand_shape_checks": ["lift"]})
+
+
+# ------------------------------------------------------------------ the two hands apart on a two-hand approach
+PALM_DOWN_LEFT = np.array([[0, 0, -1], [-1, 0, 0], [0, 1, 0]], float)
+
+
+@pytest.fixture(scope="module")
+def solved_two_hand():
+    """Both hands palm-down 12 cm above the table, palm centres 28 cm apart, solved together by the real IK."""
+    targets, hands = [], {}
+    for side, rot, y in (("left", PALM_DOWN_LEFT, 0.14), ("right", PALM_DOWN_RIGHT, -0.14)):
+        pose = np.eye(4)
+        pose[:3, :3] = rot
+        pose[:3, 3] = np.array([0.0, y, 0.12]) + rot @ np.array([0.0, 0.0, 0.06])
+        joints = hand_spec(side).open_pose_vector()
+        targets.append(HandTarget(side, pose, joints))
+        hands[side] = HandKeyframe(side, f"xhand_{side}", pose, joints)
+    ik = IKConfig.from_dict({"num_seeds": 48})
+    sol = solve_ik_batch([targets], cfg=ik, home_q=arm_home_pose(), seed=[0])[0]
+    assert sol.failure is None
+    return Keyframe("none", np.eye(4), 0.0, hands, None), np.asarray(sol.q, dtype=np.float64), ik
+
+
+def test_hand_hand_clearance_is_the_least_gap_between_the_two_hands_spheres():
+    from synmandex_data.execute.grasp_motion import hand_hand_clearance
+
+    model = RobotSphereModel(device="cpu")
+    q = np.random.default_rng(5).uniform(model.kin.lower.numpy(), model.kin.upper.numpy(), (20, 36))
+    c = model.spheres(torch.as_tensor(q, dtype=model.dtype)).numpy().astype(np.float64)
+    r = model.radii.numpy().astype(np.float64)
+    hand, side = ~model.sphere_is_arm.numpy(), model.sphere_side.numpy()
+    left, right = np.nonzero(hand & (side == 0))[0], np.nonzero(hand & (side == 1))[0]
+    brute = [min(np.linalg.norm(ci[a] - ci[b]) - r[a] - r[b] for a in left for b in right) for ci in c]
+    np.testing.assert_allclose(hand_hand_clearance(model, q), brute, atol=1e-5)
+
+
+def test_two_hand_approach_keeps_the_hands_apart_when_asked(solved_two_hand):
+    """With ``approach_hand_hand_clearance`` every executed approach row keeps the hands' spheres that far apart; a
+    limit no approach can meet (the hands start 16 cm apart at home) leaves the keyframe unplannable, while
+    the generator's default (no check) plans it."""
+    from synmandex_data.execute.grasp_motion import hand_hand_clearance
+
+    kf, q, ik = solved_two_hand
+    pts = np.zeros((0, 3)) + 5.0
+    plan, failure, _ = _planner(ik, approach_hand_hand_clearance=0.01).plan(kf, q, pts)
+    assert failure is None
+    approach = plan.actions[plan.phase == Phase.APPROACH].astype(np.float64)
+    assert hand_hand_clearance(RobotSphereModel(device="cpu"), approach).min() >= 0.01 - 1e-6
+    plan, failure, stage = _planner(ik, approach_hand_hand_clearance=0.5).plan(kf, q, pts)
+    assert plan is None and failure == FailureReason.arm_collision and stage == "approach_plan"
+    plan, failure, _ = _planner(ik).plan(kf, q, pts)
+    assert failure is None
