@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from synmandex_data.records import FailureReason, RefinedGrasp
-from synmandex_data.seed_choice import SeedChoice, is_bimanual
+from synmandex_data.seed_choice import SeedChoice, is_bimanual, sampler_keys
 
 SOURCES = ("human_prior", "random", "retarget_only", "taxonomy")
 
@@ -68,6 +68,13 @@ class GenerateJob:
             raise GenerateError(f"source={self.source} needs a trained SynManDex-Human checkpoint: "
                                 f"prior.checkpoint={self.prior.get('checkpoint')!r} is not a file (train one with "
                                 f"`python -m synmandex_data corpus` and `python -m synmandex_data train-prior`)")
+        if self.source in ("human_prior", "retarget_only"):
+            from synmandex_data.human_prior.commands import PriorCommandError, SampleConfig
+
+            try:
+                SampleConfig.from_dict(sampler_keys(self.prior))
+            except PriorCommandError as err:
+                raise GenerateError(f"prior: {err}") from err
 
     @property
     def bimanual(self) -> bool:

@@ -22,7 +22,14 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:  # pragma: no cover
     from synmandex_data.execute.pairs import PairingConfig
 
-__all__ = ["SeedChoice", "is_bimanual", "paired_samples"]
+__all__ = ["SeedChoice", "is_bimanual", "paired_samples", "sampler_keys"]
+
+
+def sampler_keys(prior: dict) -> dict:
+    """The keys of generate's ``prior`` section that configure the sampler
+    (:class:`~synmandex_data.human_prior.commands.SampleConfig`): all but the checkpoint, its BPS and
+    the taxonomy synthesizer's overrides."""
+    return {k: v for k, v in prior.items() if k not in ("checkpoint", "bps", "taxonomy")}
 
 
 def is_bimanual(hands: list[str]) -> bool:
@@ -94,7 +101,7 @@ class SeedChoice:
         from synmandex_data.retarget.seedfilter import SeedFilterConfig, draw_count
 
         n = draw_count(self.n_seeds, SeedFilterConfig.from_dict(self.retarget.get("seed_filter")))  # filter keeps n_seeds
-        base = {k: v for k, v in self.prior.items() if k not in ("checkpoint", "bps", "taxonomy")} | {"n": n}
+        base = sampler_keys(self.prior) | {"n": n}
         if len(sides) == 1:
             records = sample_object(prior, asset, SampleConfig.from_dict(base | {"side": sides[0]}), seed)
         else:

@@ -150,6 +150,14 @@ class SampleConfig:
     frames: int = 4
     temperature: float = 1.0
 
+    def __post_init__(self):
+        from .diffusion import DiffusionError, labels_for
+
+        try:  # a label the prior has no slot for fails here, before any object is sampled
+            labels_for(self.side, self.grasp_type, self.hand_role)
+        except DiffusionError as err:
+            raise PriorCommandError(f"sample-prior side / grasp_type / hand_role: {err}") from err
+
     @classmethod
     def from_dict(cls, d: dict | None) -> "SampleConfig":
         return cls(**known_fields(cls, d, PriorCommandError, "sample-prior keys"))

@@ -2,6 +2,7 @@
 filtered seed kept, then the reach choice."""
 from __future__ import annotations
 
+from dataclasses import replace
 from types import SimpleNamespace
 
 from synmandex_data.pipeline import GenerateJob
@@ -52,3 +53,32 @@ def test_one_hand_prior_seeds_go_through_the_reach_choice_by_default(tmp_path, m
     assert choice.pairing.reach_seeds is True  # the default
     assert choice.prior_seeds(SimpleNamespace(object_id="obj"), 0) == ["a", "b", "c"]
     assert calls == [(["a", "b", "c", "d"], 3, choice.pairing.branches)]
+
+
+def test_prior_grasp_type_reaches_the_sampler(tmp_path, monkeypatch):
+    """generate's ``prior.grasp_type`` conditions every one-hand prior draw on that label (and null keeps the
+    checkpoint's label mix); the checkpoint keys are not sampler keys."""
+    import synmandex_data.human_prior.commands as commands
+
+    seen = []
+    monkeypatch.setattr(commands, "cached_prior", lambda ckpt, bps, device: "prior")
+    monkeypatch.setattr(commands, "sample_object", lambda prior, asset, cfg, seed: seen.append(cfg) or ["rec"])
+    monkeypatch.setattr(SeedChoice, "retargeted", lambda self, records, seed, source, asset=None: records)
+    for grasp_type in ("power_wrap", None):
+        job = _prior_job(tmp_path, pairing={"reach_seeds": False})
+        job = replace(job, prior={**job.prior, "grasp_type": grasp_type, "ddim_steps": 5})
+        assert job.seed_choice().prior_seeds(SimpleNamespace(object_id="obj"), 0) == ["rec"]
+    assert [(c.grasp_type, c.side, c.ddim_steps) for c in seen] == [("power_wrap", "right", 5), (None, "right", 5)]
+
+
+def test_a_prior_label_or_key_the_sampler_lacks_fails_when_the_job_is_built(tmp_path):
+    import pytest
+
+    from synmandex_data.pipeline import GenerateError
+
+    job = _prior_job(tmp_path)
+    with pytest.raises(GenerateError, match="power_grip"):
+        replace(job, prior={**job.prior, "grasp_type": "power_grip"})
+    with pytest.raises(GenerateError, match="grasp_typ"):
+        replace(job, prior={**job.prior, "grasp_typ": "power_wrap"})
+    assert replace(job, prior={**job.prior, "grasp_type": "hook"}).prior["grasp_type"] == "hook"
