@@ -45,3 +45,12 @@ def test_task_trials_choose_the_pre_grasp_opening_per_keyframe_and_the_generator
     assert task.open_fractions() == [0.5, 1.0] and task.inward_hand_clearance == pytest.approx(-0.005)
     gen = phases("generate")
     assert gen.open_fractions() == [1.0] and gen.inward_hand_clearance is None
+
+
+def test_generator_plans_keep_the_sphere_hand_clearances_and_no_hand_hand_check():
+    """generate.yaml measures hand clearances on the spheres and does not keep the hands apart on the approach
+    (docs/tasks_summary.md section 10's options are off there), so its plans are unchanged."""
+    from synmandex_data.execute.phases import PhaseConfig
+
+    gen = PhaseConfig.from_dict(OmegaConf.to_container(load_config("generate", []), resolve=True)["execute"]["phases"])
+    assert gen.hand_shape_checks is None and gen.approach_hand_hand_clearance is None
