@@ -198,7 +198,8 @@ class GraspMotionPlanner:
         back-off of ``offset`` m: the hands ``offset`` back along their approach by a straight wrist move, the
         fingers at each opening of ``phases.open_fractions()`` (of the way from the grasp to the open hand);
         with several openings, or with ``phases.inward_hand_clearance`` set, the one whose commanded inward
-        move keeps the moving hands' spheres farthest from the object points (world, m), first on ties;
+        move keeps the moving hands (spheres, or primitives with ``hand_shape_checks: [inward]``) farthest from
+        the object points (world, m), first on ties;
         without either the clearance is not computed (inf). None when no back-off is reachable."""
         cfg = self.phase_cfg
         sides = list(kf.hands)
@@ -230,10 +231,11 @@ class GraspMotionPlanner:
         is_valid = approach_checker(self.collision, q_pre, arm_idx, points, self.ik_cfg.margins, sides,
                                     None if on_shapes else limit)
         if on_shapes:
-            is_valid = self._shape_checked(is_valid, q_pre, arm_idx, points, sides, limit)
+            is_valid = self._also(is_valid, q_pre, arm_idx,
+                                  lambda q: self.hand_clearance(q, points, sides, "approach"), limit)
         apart = self.phase_cfg.approach_hand_hand_clearance if len(sides) == 2 else None
         if apart is not None:
-            is_valid = self._hands_apart(is_valid, q_pre, arm_idx, apart)
+            is_valid = self._also(is_valid, q_pre, arm_idx, lambda q: hand_hand_clearance(self.collision, q), apart)
         res = plan_joint_path(self.home[arm_idx], q_pre[arm_idx], self.limits[arm_idx, 0], self.limits[arm_idx, 1],
                               is_valid, self.planner_cfg)
         if not res.solved:
@@ -250,31 +252,17 @@ class GraspMotionPlanner:
             return None  # the executed rows move the fingers from home to the pre-grasp shape: checked too
         return rows
 
-    def _hands_apart(self, is_valid, q_fixed: np.ndarray, arm_idx: np.ndarray, limit: float):
-        """``is_valid`` over the joints ``arm_idx`` (others at ``q_fixed``) and the two hands' spheres at least
-        ``limit`` m apart."""
+    @staticmethod
+    def _also(is_valid, q_fixed: np.ndarray, arm_idx: np.ndarray, clearance, limit: float):
+        """``is_valid`` over the joints ``arm_idx`` (others at ``q_fixed`` (36,)) and ``clearance((K, 36)) -> (K,)``
+        (m) at least ``limit``, computed only for the states ``is_valid`` passes."""
 
         def checked(arms: np.ndarray) -> np.ndarray:
             ok = is_valid(arms)
             if ok.any():
                 full = np.repeat(np.asarray(q_fixed, dtype=np.float64)[None], int(ok.sum()), 0)
                 full[:, arm_idx] = np.asarray(arms)[ok]
-                ok[ok] = hand_hand_clearance(self.collision, full) >= limit
-            return ok
-
-        return checked
-
-    def _shape_checked(self, is_valid, q_fixed: np.ndarray, arm_idx: np.ndarray, points: np.ndarray, sides,
-                       limit: float):
-        """``is_valid`` over the joints ``arm_idx`` (others at ``q_fixed``) and the hands' collision primitives
-        at least ``limit`` m from the object points."""
-
-        def checked(arms: np.ndarray) -> np.ndarray:
-            ok = is_valid(arms)
-            if ok.any():
-                full = np.repeat(np.asarray(q_fixed, dtype=np.float64)[None], int(ok.sum()), 0)
-                full[:, arm_idx] = np.asarray(arms)[ok]
-                ok[ok] = self.hand_clearance(full, points, sides, "approach") >= limit
+                ok[ok] = clearance(full) >= limit
             return ok
 
         return checked
