@@ -29,6 +29,7 @@ train:
   warmup_steps: 0
   min_lr_frac: 0.1
   ema_decay: null         # null/0: off; in (0, 1): EMA of the weights (warm-up min(decay, (1+t)/(10+t))), saved and used by eval.py
+                          # measured (docs/policy_summary.md L, 0.995, 600 cosine steps): pointnet 6+10 vs 6+13 of 28: off
   loader: memory          # memory: columns read once into RAM; lerobot: LeRobotDataset.__getitem__ per sample
   stats_point_frames: 256 # frames whose clouds give the point normalization statistics
   num_threads: auto       # torch CPU threads: auto = half the cores; null = torch's default
