@@ -75,7 +75,15 @@ execute:
            # l2r / r2l / in-grasp): disturbed share 51 -> 35 % (p 0.03) / 49 -> 36 % (p 0.08), E2E 14.4 -> 19.8 /
            # 14.2 -> 16.3 / 10.4 -> 15.1 % (n.s.), trials 104-106 -> 86, single_hand 5 -> 9-10
            # (docs/tasks_summary.md section 9)
-           pregrasp_open_fractions: [1.0], inward_hand_clearance: -0.005}
+           pregrasp_open_fractions: [1.0], inward_hand_clearance: -0.005,
+           # the approach / inward hand clearances on the hands' collision primitives (the sphere model under-covers the
+           # palm box by up to 18 mm), and the two hands' spheres >= 1 cm apart along a two-hand approach (the sphere
+           # model leaves hand-hand pairs out; traced: every approach-phase disturbance was the thumbs colliding on the
+           # way in, one pushed 0.5 rad into the object). 24 held-out objects x 2 trials x seeds 0+1 (handover l2r /
+           # r2l / in-grasp): disturbed share 37 -> 15 % (p 0.02) / 32 -> 13 % (p 0.04), approach-phase ones 7 -> 0,
+           # E2E 15.8 -> 19.5 / 21.7 -> 31.1 / 18.3 -> 31.1 % (n.s.), trials 57-60 -> 41-45; main failure now
+           # lift_failed. The one-hand picks were not rerun with them (docs/tasks_summary.md section 10)
+           hand_shape_checks: [approach, inward], approach_hand_hand_clearance: 0.01}
   admission: {lift_threshold: 0.10, disturb_translation: 0.01, disturb_rotation: 0.1745, slip_rise: 0.02}
 transition:
   release_steps: 12

@@ -43,6 +43,8 @@ def test_task_trials_choose_the_pre_grasp_opening_per_keyframe_and_the_generator
 
     task = phases(name)
     assert task.open_fractions() == [0.5, 1.0] and task.inward_hand_clearance == pytest.approx(-0.005)
+    # section 10: clearances on the hands' collision primitives, the two hands kept apart on the approach
+    assert task.hand_shape_checks == ["approach", "inward"] and task.approach_hand_hand_clearance == pytest.approx(0.01)
     gen = phases("generate")
     assert gen.open_fractions() == [1.0] and gen.inward_hand_clearance is None
 
