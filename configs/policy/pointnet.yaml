@@ -12,7 +12,7 @@ use_state: true           # proprioception: the 36-D joint state as one more tok
 loc_param: state          # state: TN location = normalized current joints + learned offset; absolute: the head alone
 loc_margin: 0.1           # state + loc_in_box: location softly bounded to the joint box widened by 10 % of each range
 state_in_queries: false   # also add the state feature to every action query (overfit 150 steps: 0.29 vs 0.35 rad)
-pool_in_queries: false    # also add Linear(LayerNorm(max-pooled point tokens)) to every query (section L of docs/policy_summary.md)
+pool_in_queries: false    # add Linear(LayerNorm(max-pooled point tokens)) to every query; measured (policy_summary L): 7+11 vs 6+13 of 28
 # Measured (docs/policy_summary.md): absolute loc, no state: 0 % closed loop; state loc + state token, 4 epochs on
 # 33 demos (544 steps, batch 32, lr 1e-3, 34 min on 2 CPU cores): 38.5 % seen (26 episodes), 25 % held-out (8).
 # Session 2 (state_in_queries=true, cosine lr, 82 human-prior demos): 1200 steps 45 % seen (20), 25 % held-out (28);
