@@ -15,7 +15,8 @@ prior: {checkpoint: outputs/human_prior/prior.pt, bps: {n_points: 1024, radius: 
         taxonomy: null,   # taxonomy: CorpusConfig overrides for source=taxonomy (null: its defaults)
         grasp_type: null} # null: the checkpoint's label mix; or one of human_prior.records.GRASP_TYPES. power_wrap on 24
                           #   train objects x 48 (FC-filtered prior): palm touches 32 -> 100 % of demos, but 148 -> 66
-                          #   episodes (lift 57.8 -> 26.9 % of executed); docs/policy_summary.md section M
+                          #   episodes (lift 57.8 -> 26.9 % of executed); the pooled policy trained on them: 57/112 held-out
+                          #   successes vs 55/112 from random demos, 23/56 from all labels (docs/policy_summary.md section M)
 execute:
   object_xy: [0.0, 0.0]   # where the object rests on the table (world, m)
   yaws: [0.0, 0.5236, 1.0472, 1.5708, 2.0944, 2.618, 3.1416, -2.618, -2.0944, -1.5708, -1.0472, -0.5236]  # candidate table yaws (rad)
