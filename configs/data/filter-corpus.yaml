@@ -24,7 +24,10 @@ filter:                       # CorpusFilterConfig
   refine: []                  # overrides of configs/data/refine.yaml, e.g. [optimizer.steps=100]
   retarget: []                # overrides of configs/data/retarget.yaml
   keep:                       # KeepRule: kept when all hold
-    min_g1: 0.0               # refined Q1 above this (0: force closure, Q1 > 0)
+    min_g1: 0.02              # refined Q1 above this (0: any force closure, Q1 > 0). 250-object corpus, priors of 7500
+                              #   steps, full row on all 62 held-out objects x 32 (benchmarks/seed_quality.py): 0.0 (1230
+                              #   records kept) FC 63.7 % / G1 0.0508, 0.02 (1039) 66.3 % / 0.0526, Optimization-only 59.6 % /
+                              #   0.0507 (docs/refine_heldout_summary.md "Re-keeping the filtered corpus by G1")
     max_palm_move: null       # m, refined palm centre from the retargeted human pose (repair + refinement; null: any)
     seed_filter: true         # the retargeted seed passed retarget.seed_filter (as given or repaired)
   device: cpu

@@ -58,9 +58,10 @@ class KeepRule:
     (Q1 > 0 is force closure), its seed passed the robot seed filter as given or after repair
     (``seed_filter``; False ignores it), and the refined palm centre is at most ``max_palm_move`` m
     from where the retargeted human pose put it (seed-filter repair and refinement together; None:
-    no limit)."""
+    no limit). Default ``min_g1`` 0.02: the prior of the 250-object corpus kept so refines better on all 62
+    held-out objects than the one kept at Q1 > 0 (configs/data/filter-corpus.yaml)."""
 
-    min_g1: float = 0.0
+    min_g1: float = 0.02
     max_palm_move: float | None = None
     seed_filter: bool = True
 

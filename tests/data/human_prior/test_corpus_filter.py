@@ -27,8 +27,10 @@ def test_keep_rule() -> None:
     assert not rule.keeps(True, 0.01, 0.04, True)  # G1 not above the threshold
     assert not rule.keeps(True, 0.02, 0.06, True)  # the robot finished too far from the human pose
     assert not rule.keeps(True, 0.02, 0.04, False)  # the seed failed the robot seed filter
-    assert KeepRule(seed_filter=False).keeps(True, 1e-4, 1.0, False)
-    assert not KeepRule().keeps(True, 0.0, 0.0, True)  # Q1 = 0 is no force closure
+    assert KeepRule(min_g1=0.0, seed_filter=False).keeps(True, 1e-4, 1.0, False)
+    assert not KeepRule(min_g1=0.0).keeps(True, 0.0, 0.0, True)  # Q1 = 0 is no force closure
+    # the default keeps force closures with Q1 above 0.02 (measured better on the 62 held-out objects)
+    assert KeepRule().keeps(True, 0.021, 0.0, True) and not KeepRule().keeps(True, 0.019, 0.0, True)
 
 
 def test_config_keys_are_strict() -> None:
@@ -165,7 +167,7 @@ def finished_run(tmp_path):
     corpus, src = tmp_path / "corpus", tmp_path / "fc"
     records = [_record(i) for i in range(len(TOY))] + [_record(len(TOY), side="left")]
     save_records(corpus / "toy_000.npz", records)
-    cfg = CorpusFilterConfig.from_dict({"hands": {"right": "xhand_right"}})
+    cfg = CorpusFilterConfig.from_dict({"hands": {"right": "xhand_right"}, "keep": {"min_g1": 0.0}})
     outcomes = []
     for i, r in enumerate(records):
         base = dict(index=i, side=r.side, grasp_type=r.grasp_type, hand_role=r.hand_role, pair_id=-1)
