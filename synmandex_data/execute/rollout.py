@@ -118,6 +118,24 @@ def object_pose(unwrapped) -> np.ndarray:
     return unwrapped.obj.pose.raw_pose[0].detach().cpu().numpy().astype(np.float64)
 
 
+FRAME_KEYS = ("state", "action", "points", "segments", "phase")
+
+
+def new_frames() -> dict[str, list]:
+    """Empty per-step recording lists of a rollout (:func:`record_frame` fills them; stacked into ``Rollout.frames``)."""
+    return {k: [] for k in FRAME_KEYS}
+
+
+def record_frame(frames: dict[str, list], obs: dict, action: np.ndarray, phase: int) -> None:
+    """Append one step of sub-env 0: joint state (36,) rad, the commanded action (36,) rad, the point cloud (N, 3)
+    world m and its segment ids (N,), and the phase id."""
+    frames["state"].append(obs["agent"]["qpos"][0].detach().cpu().numpy().astype(np.float32))
+    frames["action"].append(np.asarray(action, dtype=np.float32))
+    frames["points"].append(obs["pointcloud"]["xyz"][0].detach().cpu().numpy().astype(np.float32))
+    frames["segments"].append(obs["pointcloud"]["segmentation"][0].detach().cpu().numpy().astype(np.uint8))
+    frames["phase"].append(phase)
+
+
 def still_track(env, plan: ArmHandPlan, *, seed: int = 0, options: dict | None = None) -> np.ndarray:
     """The object's world poses (n+1, 7) (p, wxyz) in ``env`` (any SynManDex task env, one sub-env) from
     ``reset(seed, options)`` with the robot held at ``plan``'s first target for the n steps before the fingers
@@ -181,12 +199,12 @@ class RolloutRunner:
             options = replayable_reset_options(options)
         obs, _ = self.env.reset(seed=int(seed), options=options)
         track = [self._object_pose()]
-        frames = {k: [] for k in ("state", "action", "points", "segments", "phase")} if self.record else None
+        frames = new_frames() if self.record else None
         info = {}
         try:
             for t, action in enumerate(plan.actions):
                 if frames is not None:
-                    self._record(frames, obs, action, int(plan.phase[t]))
+                    record_frame(frames, obs, action, int(plan.phase[t]))
                 obs, _, _, _, info = self.env.step(torch.as_tensor(action[None], dtype=torch.float32))
                 track.append(self._object_pose())
         except SimulationError as err:
@@ -211,11 +229,3 @@ class RolloutRunner:
         """Object world poses (n+1, 7) from the same reset with the robot held at the plan's first target for
         the n steps before the fingers close (the reference of the disturbance check): :func:`still_track`."""
         return still_track(self.env, plan, seed=seed, options={"object_yaw": float(object_yaw), **(reset_options or {})})
-
-    @staticmethod
-    def _record(frames: dict, obs: dict, action: np.ndarray, phase: int) -> None:
-        frames["state"].append(obs["agent"]["qpos"][0].detach().cpu().numpy().astype(np.float32))
-        frames["action"].append(np.asarray(action, dtype=np.float32))
-        frames["points"].append(obs["pointcloud"]["xyz"][0].detach().cpu().numpy().astype(np.float32))
-        frames["segments"].append(obs["pointcloud"]["segmentation"][0].detach().cpu().numpy().astype(np.uint8))
-        frames["phase"].append(phase)

@@ -28,7 +28,8 @@ from synmandex_data.dataset.schema import Phase
 from synmandex_data.execute.grasp_motion import GraspMotionPlanner
 from synmandex_data.execute.keyframes import Keyframe, make_keyframe
 from synmandex_data.execute.phases import ArmHandPlan, PhaseConfig
-from synmandex_data.execute.rollout import AdmissionConfig, classify, first_disturbance, object_pose, still_track
+from synmandex_data.execute.rollout import (AdmissionConfig, classify, first_disturbance, new_frames, object_pose,
+                                            record_frame, still_track)
 from synmandex_data.execute.stage import ExecuteConfig, world_points
 from synmandex_data.records import RefinedGrasp
 
@@ -209,12 +210,12 @@ class ObjectTrials:
         obs, _ = env.reset(seed=int(seed), options=options)
         u = env.unwrapped
         track = [object_pose(u)]
-        frames = _new_frames() if self.record else None
+        frames = new_frames() if self.record else None
         info = {}
         try:
             for t, a in enumerate(plan.actions):
                 if frames is not None:
-                    _record(frames, obs, a, int(plan.phase[t]))
+                    record_frame(frames, obs, a, int(plan.phase[t]))
                 obs, _, _, _, info = env.step(torch.as_tensor(a[None], dtype=torch.float32))
                 track.append(object_pose(u))
         except SimulationError:
@@ -261,12 +262,12 @@ class ObjectTrials:
         obs, _ = env.reset(seed=int(seed), options={"possession": lift.possession})
         u = env.unwrapped
         actions = seq.actions
-        frames = _new_frames() if self.record else None
+        frames = new_frames() if self.record else None
         info = {}
         try:
             for a in actions:
                 if frames is not None:
-                    _record(frames, obs, a, int(Phase.HOLD))  # the schema's last phase id
+                    record_frame(frames, obs, a, int(Phase.HOLD))  # the schema's last phase id
                 obs, _, _, _, info = env.step(torch.as_tensor(a[None], dtype=torch.float32))
         except SimulationError as err:
             return TransitionOutcome(False, "sim_unstable", {"error": str(err)}, actions, seq.bounds, frames)
@@ -305,18 +306,6 @@ def _surface(asset, n: int, seed: int):
     import trimesh
 
     return trimesh.sample.sample_surface(asset.mesh, n, seed=seed)
-
-
-def _new_frames() -> dict:
-    return {k: [] for k in ("state", "action", "points", "segments", "phase")}
-
-
-def _record(frames: dict, obs: dict, action: np.ndarray, phase: int) -> None:
-    frames["state"].append(obs["agent"]["qpos"][0].detach().cpu().numpy().astype(np.float32))
-    frames["action"].append(np.asarray(action, dtype=np.float32))
-    frames["points"].append(obs["pointcloud"]["xyz"][0].detach().cpu().numpy().astype(np.float32))
-    frames["segments"].append(obs["pointcloud"]["segmentation"][0].detach().cpu().numpy().astype(np.uint8))
-    frames["phase"].append(phase)
 
 
 def timed(fn, *args, **kwargs):
